@@ -1,0 +1,33 @@
+# Two entry points: `make report` and `make test`. Both create .venv first.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: report test lint bench emit clean
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+report: $(STAMP)
+	$(PY) -m suspension_ctrl.report --output report
+
+test: $(STAMP)
+	$(PY) -m ruff check .
+	$(PY) -m pytest -q
+
+lint: $(STAMP)
+	$(PY) -m ruff check .
+	$(PY) -m ruff format --check suspension_ctrl symbolic tests benchmarks
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_sdof_spectrum.py
+
+emit: $(STAMP)
+	$(PY) -m symbolic.emit
+
+clean:
+	rm -rf $(VENV) report .pytest_cache
