@@ -1,0 +1,66 @@
+"""Argument checks shared by the public functions; each raises ParameterError."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from suspension_ctrl.errors import ParameterError
+
+
+def as_float_array(name: str, value: object) -> np.ndarray:
+    """Convert ``value`` to a float array, refusing non-numeric and non-finite values."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"`{name}`: must be a real number or array, got {value!r}") from None
+    if not np.all(np.isfinite(arr)):
+        bad = arr[~np.isfinite(arr)].flat[0] if arr.ndim else arr
+        raise ParameterError(f"`{name}`: must be finite, got {bad}")
+    return arr
+
+
+def _first_bad(arr: np.ndarray, mask: np.ndarray) -> float:
+    return float(arr[mask].flat[0]) if arr.ndim else float(arr)
+
+
+def positive(name: str, value: object) -> np.ndarray:
+    """Check ``value > 0`` element-wise."""
+    arr = as_float_array(name, value)
+    mask = ~(arr > 0)
+    if np.any(mask):
+        raise ParameterError(f"`{name}`: must be > 0, got {_first_bad(arr, mask):g}")
+    return arr
+
+
+def nonnegative(name: str, value: object) -> np.ndarray:
+    """Check ``value >= 0`` element-wise."""
+    arr = as_float_array(name, value)
+    mask = ~(arr >= 0)
+    if np.any(mask):
+        raise ParameterError(f"`{name}`: must be >= 0, got {_first_bad(arr, mask):g}")
+    return arr
+
+
+def positive_scalar(name: str, value: object) -> float:
+    """Check a scalar ``value > 0``."""
+    arr = positive(name, value)
+    if arr.ndim:
+        raise ParameterError(f"`{name}`: must be a scalar, got an array of shape {arr.shape}")
+    return float(arr)
+
+
+def nonnegative_scalar(name: str, value: object) -> float:
+    """Check a scalar ``value >= 0``."""
+    arr = nonnegative(name, value)
+    if arr.ndim:
+        raise ParameterError(f"`{name}`: must be a scalar, got an array of shape {arr.shape}")
+    return float(arr)
+
+
+def broadcast(**arrays: np.ndarray) -> list[np.ndarray]:
+    """Broadcast named arrays together, naming them if their shapes do not match."""
+    try:
+        return list(np.broadcast_arrays(*arrays.values()))
+    except ValueError:
+        shapes = ", ".join(f"`{k}` {np.shape(v)}" for k, v in arrays.items())
+        raise ParameterError(f"mismatched array shapes: {shapes}") from None

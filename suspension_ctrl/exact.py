@@ -1,0 +1,367 @@
+"""Exact response of the SDOF to a versed-sine bump, and its exact peaks.
+
+The closed forms come from ``symbolic/sdof.py`` (emitted into
+``suspension_ctrl/_generated/sdof_kernels.py``). Everything in this module is
+normalised unless its name says otherwise:
+
+* time ``tau = t / tp`` (the bump occupies ``0 <= tau <= 1``);
+* displacements over ``hb``, velocities over ``wn hb``, accelerations over
+  ``wn**2 hb``, jerks over ``wn**3 hb``;
+* ``r = w / wn = tn / tp`` the frequency ratio, ``zeta`` the damping ratio.
+
+Peaks are the maxima over all ``t >= 0`` of ``|q(t)|``, found from the extrema of the
+closed form: during the bump (the *primary* peak) the candidates are the bump's ends
+and every root of ``q'`` (bracketed on a grid finer than either oscillation, then
+solved to machine precision by :func:`scipy.optimize.elementwise.find_root`); after the
+bump (the *residual* peak) the free response is a damped sinusoid (or a sum of two
+exponentials) whose first extremum is known in closed form.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import elementwise
+
+from suspension_ctrl import _validate as v
+from suspension_ctrl._generated import sdof_kernels as _k
+from suspension_ctrl.errors import ParameterError
+
+TWO_PI = 2.0 * math.pi
+
+#: Quantities whose peaks are computed, with the bump-kernel outputs of the value and
+#: its derivative, and the coefficients ``(alpha, beta)`` of ``q = alpha z + beta z'``
+#: after the bump (``beta`` may depend on ``zeta``, so it is a function of it).
+QUANTITIES: dict[str, tuple[str, str, object]] = {
+    "acceleration": ("x_dd", "x_ddd", lambda zeta: (-1.0, -2.0 * zeta)),
+    "displacement": ("x", "x_d", lambda zeta: (1.0, 0.0)),
+    "relative_displacement": ("z", "z_d", lambda zeta: (1.0, 0.0)),
+    "velocity": ("x_d", "x_dd", lambda zeta: (0.0, 1.0)),
+    "relative_velocity": ("z_d", "z_dd", lambda zeta: (0.0, 1.0)),
+}
+#: Default quantities of :func:`normalised_peaks`.
+DEFAULT_QUANTITIES = ("acceleration", "displacement", "relative_displacement", "relative_velocity")
+
+_BUMP_INDEX = {name: i for i, name in enumerate(_k.BUMP_OUTPUTS)}
+_SAMPLES_PER_PERIOD = 16
+
+
+def bump_regime(ratio: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """Name of the closed form used at each ``(ratio, zeta)`` during the bump.
+
+    ``"undamped_resonant"`` at ``zeta == 0, r == 1``; ``"undamped"`` at ``zeta == 0``;
+    ``"underdamped"`` for ``0 < zeta < 1``; ``"critical"`` at ``zeta == 1``;
+    ``"overdamped"`` for ``zeta > 1``.
+    """
+    r, z = np.broadcast_arrays(np.asarray(ratio, float), np.asarray(zeta, float))
+    out = np.full(r.shape, "underdamped", dtype=object)
+    out[z == 0] = "undamped"
+    out[(z == 0) & (r == 1)] = "undamped_resonant"
+    out[z == 1] = "critical"
+    out[z > 1] = "overdamped"
+    return out
+
+
+def _masks(zeta: np.ndarray, r: np.ndarray | None = None) -> list[tuple[np.ndarray, object]]:
+    und = zeta == 0
+    masks = []
+    if r is not None:
+        res = und & (r == 1)
+        masks.append((res, _k.bump_undamped_resonant))
+        masks.append((und & ~res, _k.bump_undamped))
+        fns = (_k.bump_underdamped, _k.bump_critical, _k.bump_overdamped)
+    else:
+        masks.append((und, _k.free_undamped))
+        fns = (_k.free_underdamped, _k.free_critical, _k.free_overdamped)
+    masks.append(((zeta > 0) & (zeta < 1), fns[0]))
+    masks.append((zeta == 1, fns[1]))
+    masks.append((zeta > 1, fns[2]))
+    return masks
+
+
+def _bump_eval(tau: np.ndarray, r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """All bump-kernel outputs, shape ``(8, *broadcast shape)``."""
+    tau, r, zeta = np.broadcast_arrays(tau, r, zeta)
+    shape = tau.shape
+    tau, r, zeta = tau.ravel(), r.ravel(), zeta.ravel()
+    out = np.empty((len(_k.BUMP_OUTPUTS), tau.size))
+    for mask, fn in _masks(zeta, r):
+        if mask.all():
+            for i, val in enumerate(fn(tau, r, zeta)):
+                out[i] = val
+        elif mask.any():
+            for i, val in enumerate(fn(tau[mask], r[mask], zeta[mask])):
+                out[i, mask] = val
+    return out.reshape((len(_k.BUMP_OUTPUTS), *shape))
+
+
+def _free_eval(theta: np.ndarray, q0: np.ndarray, v0: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """Free response and three derivatives, shape ``(4, *broadcast shape)``."""
+    theta, q0, v0, zeta = np.broadcast_arrays(theta, q0, v0, zeta)
+    shape = theta.shape
+    theta, q0, v0, zeta = theta.ravel(), q0.ravel(), v0.ravel(), zeta.ravel()
+    out = np.empty((4, theta.size))
+    for mask, fn in _masks(zeta):
+        if mask.any():
+            for i, val in enumerate(fn(theta[mask], q0[mask], v0[mask], zeta[mask])):
+                out[i, mask] = val
+    return out.reshape((4, *shape))
+
+
+def _check_ratio_zeta(ratio: object, zeta: object) -> tuple[np.ndarray, np.ndarray]:
+    r = v.positive("ratio", ratio)
+    z = v.nonnegative("zeta", zeta)
+    r, z = v.broadcast(ratio=r, zeta=z)
+    return r, z
+
+
+def normalised_response(ratio: float, zeta: float, tau: np.ndarray) -> dict[str, np.ndarray]:
+    """Exact normalised time history at times ``tau = t / tp``.
+
+    Parameters
+    ----------
+    ratio : float
+        Frequency ratio ``r = w / wn = tn / tp`` [-], > 0.
+    zeta : float
+        Damping ratio [-], >= 0.
+    tau : array_like
+        Times over the bump duration, ``t / tp`` [-]; the bump is ``0 <= tau <= 1``,
+        the system is at rest for ``tau < 0``.
+
+    Returns
+    -------
+    dict of ndarray
+        ``y`` (base, over ``hb``), ``x``, ``z`` (over ``hb``), ``x_d``, ``z_d`` (over
+        ``wn hb``), ``x_dd``, ``z_dd`` (over ``wn**2 hb``), ``x_ddd`` (over
+        ``wn**3 hb``). ``z_dd`` and ``x_ddd`` jump at the bump's ends.
+    """
+    r = v.positive_scalar("ratio", ratio)
+    z = v.nonnegative_scalar("zeta", zeta)
+    tau = v.as_float_array("tau", tau)
+    names = ("y", "x", "z", "x_d", "z_d", "x_dd", "z_dd", "x_ddd")
+    out = {n: np.zeros(tau.shape) for n in names}
+    on = (tau >= 0) & (tau <= 1)
+    after = tau > 1
+    if on.any():
+        b = _bump_eval(tau[on], r, z)
+        for n in names[1:]:
+            out[n][on] = b[_BUMP_INDEX[n]]
+        out["y"][on] = 0.5 * (1 - np.cos(TWO_PI * tau[on]))
+    if after.any():
+        end = _bump_eval(np.array(1.0), r, z)
+        z1, v1 = end[_BUMP_INDEX["z"]], end[_BUMP_INDEX["z_d"]]
+        f = _free_eval(TWO_PI * (tau[after] - 1.0) / r, z1, v1, z)
+        out["x"][after] = out["z"][after] = f[0]
+        out["x_d"][after] = out["z_d"][after] = f[1]
+        out["x_dd"][after] = out["z_dd"][after] = f[2]
+        out["x_ddd"][after] = f[3]
+    return out
+
+
+def _grid_size(r: np.ndarray) -> np.ndarray:
+    """Samples across the bump: at least 16 per period of either oscillation."""
+    periods = np.maximum(1.0, 1.0 / r)
+    return (_SAMPLES_PER_PERIOD * 2 ** np.ceil(np.log2(periods))).astype(int)
+
+
+def _best(p: np.ndarray, value: np.ndarray, tau: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
+    """For each point index in ``p``, the candidate of largest ``|value|``."""
+    order = np.lexsort((-np.abs(value), p))
+    p, value, tau = p[order], value[order], tau[order]
+    first = np.ones(p.shape, bool)
+    first[1:] = p[1:] != p[:-1]
+    best_v = np.zeros(n)
+    best_t = np.zeros(n)
+    best_v[p[first]] = value[first]
+    best_t[p[first]] = tau[first]
+    return best_v, best_t
+
+
+def _select(values: np.ndarray, which: np.ndarray) -> np.ndarray:
+    """``values[which[i], i]`` for a ``(8, n)`` array of kernel outputs."""
+    return np.take_along_axis(values, which[None, :], axis=0)[0]
+
+
+def _primary(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict:
+    """Largest ``|q|`` during the bump and its ``tau``, for 1-D ``r``, ``zeta``.
+
+    Candidates are the bump's ends, samples where ``q'`` is exactly zero, and the
+    roots of ``q'`` inside every grid interval where it changes sign; all roots of all
+    quantities are refined together in one vectorised bracketing solve.
+    """
+    n = r.size
+    value_idx = np.array([_BUMP_INDEX[QUANTITIES[q][0]] for q in quantities])
+    deriv_idx = np.array([_BUMP_INDEX[QUANTITIES[q][1]] for q in quantities])
+    cand: list[tuple[np.ndarray, ...]] = []  # (quantity, point, tau, value)
+    brackets: list[tuple[np.ndarray, ...]] = []  # (quantity, point, lo, hi)
+    sizes = _grid_size(r)
+    for m in np.unique(sizes):
+        idx = np.flatnonzero(sizes == m)
+        taus = np.linspace(0.0, 1.0, m + 1)
+        grid = _bump_eval(taus[None, :], r[idx, None], zeta[idx, None])
+        for qi in range(len(quantities)):
+            val, der = grid[value_idx[qi]], grid[deriv_idx[qi]]
+            ones = np.full(2 * idx.size, qi)
+            cand.append((ones, np.repeat(idx, 2), np.tile([0.0, 1.0], idx.size), val[:, [0, -1]].ravel()))
+            pz, jz = np.nonzero(der[:, 1:-1] == 0)
+            cand.append((np.full(pz.size, qi), idx[pz], taus[jz + 1], val[pz, jz + 1]))
+            pb, jb = np.nonzero(der[:, :-1] * der[:, 1:] < 0)
+            brackets.append((np.full(pb.size, qi), idx[pb], taus[jb], taus[jb + 1]))
+    bq, bp, lo, hi = (np.concatenate(c) for c in zip(*brackets, strict=True))
+    if bq.size:
+
+        def f(t: np.ndarray, rr: np.ndarray, zz: np.ndarray, which: np.ndarray) -> np.ndarray:
+            return _select(_bump_eval(t, rr, zz), which)
+
+        res = elementwise.find_root(f, (lo, hi), args=(r[bp], zeta[bp], deriv_idx[bq]))
+        values = _select(_bump_eval(res.x, r[bp], zeta[bp]), value_idx[bq])
+        cand.append((bq, bp, res.x, values))
+    cq, cp, ct, cv = (np.concatenate(c) for c in zip(*cand, strict=True))
+    result = {}
+    for qi, q in enumerate(quantities):
+        sel = cq == qi
+        result[q] = _best(cp[sel], cv[sel], ct[sel], n)
+    return result
+
+
+def _free_first_extremum(q0: np.ndarray, v0: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """``theta >= 0`` of the first stationary point of the free response (``inf`` if none).
+
+    Underdamped: ``q' = exp(-zeta theta) (v0 cos(wd theta) - Q sin(wd theta))`` with
+    ``Q = wd q0 + zeta (v0 + zeta q0) / wd``; undamped the same with ``zeta = 0``;
+    critical: ``q' = exp(-theta) (v0 - (v0 + q0) theta)``; overdamped: two exponentials.
+    """
+    th = np.full(q0.shape, np.inf)
+    osc = zeta < 1
+    if osc.any():
+        zo = zeta[osc]
+        wd = np.sqrt(1.0 - zo**2)
+        big_q = wd * q0[osc] + zo * (v0[osc] + zo * q0[osc]) / wd
+        phi = np.arctan2(big_q, v0[osc])
+        th[osc] = np.mod(0.5 * np.pi - phi, np.pi) / wd
+    crit = zeta == 1
+    if crit.any():
+        b = v0[crit] + q0[crit]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1 = np.where(b != 0, v0[crit] / b, np.inf)
+        th[crit] = np.where(t1 >= 0, t1, np.inf)
+    over = zeta > 1
+    if over.any():
+        zo = zeta[over]
+        wh = np.sqrt(zo**2 - 1.0)
+        p1, p2 = -zo + wh, -zo - wh
+        k1 = (v0[over] - p2 * q0[over]) / (p1 - p2)
+        k2 = (p1 * q0[over] - v0[over]) / (p1 - p2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = -(k2 * p2) / (k1 * p1)
+            t1 = np.where(ratio > 0, np.log(ratio) / (p1 - p2), np.inf)
+        th[over] = np.where(t1 >= 0, t1, np.inf)
+    return th
+
+
+def _residual(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict:
+    """Largest ``|q|`` after the bump and its ``tau``, for 1-D ``r``, ``zeta``."""
+    end = _bump_eval(np.ones_like(r), r, zeta)
+    z1, v1 = end[_BUMP_INDEX["z"]], end[_BUMP_INDEX["z_d"]]
+    result = {}
+    for q in quantities:
+        alpha, beta = QUANTITIES[q][2](zeta)
+        q0 = alpha * z1 + beta * v1
+        dq0 = alpha * v1 + beta * (-z1 - 2.0 * zeta * v1)
+        th = _free_first_extremum(q0, dq0, zeta)
+        finite = np.isfinite(th)
+        q1 = np.zeros_like(q0)
+        if finite.any():
+            q1[finite] = _free_eval(th[finite], q0[finite], dq0[finite], zeta[finite])[0]
+        take = finite & (np.abs(q1) > np.abs(q0))
+        value = np.where(take, q1, q0)
+        tau = 1.0 + np.where(take, th, 0.0) * r / TWO_PI
+        result[q] = (value, tau)
+    return result
+
+
+@dataclass(frozen=True)
+class Peaks:
+    """Exact normalised peaks of one quantity over a set of ``(ratio, zeta)`` points.
+
+    All arrays have the broadcast shape of the inputs. Values are signed (the sign of
+    ``q`` at the peak of ``|q|``); times are ``tau = t / tp``.
+
+    Attributes
+    ----------
+    peak : ndarray
+        ``max |q|`` over all ``t >= 0``.
+    primary, primary_time : ndarray
+        Signed extreme value during the bump (``0 <= tau <= 1``) and its time.
+    residual, residual_time : ndarray
+        Signed extreme value after the bump (``tau >= 1``) and its time.
+    """
+
+    peak: np.ndarray
+    primary: np.ndarray
+    primary_time: np.ndarray
+    residual: np.ndarray
+    residual_time: np.ndarray
+
+    @property
+    def time(self) -> np.ndarray:
+        """``tau`` at which the overall peak occurs."""
+        use_res = np.abs(self.residual) > np.abs(self.primary)
+        return np.where(use_res, self.residual_time, self.primary_time)
+
+
+def normalised_peaks(
+    ratio: float | np.ndarray,
+    zeta: float | np.ndarray,
+    quantities: Sequence[str] = DEFAULT_QUANTITIES,
+) -> dict[str, Peaks]:
+    """Exact peaks of the normalised SDOF response to a versed-sine bump.
+
+    Parameters
+    ----------
+    ratio : array_like
+        Frequency ratio ``r = w / wn = tn / tp`` [-], > 0.
+    zeta : array_like
+        Damping ratio [-], >= 0; broadcast against ``ratio``.
+    quantities : sequence of str
+        Any of ``"acceleration"`` (``x''/(wn**2 hb)``), ``"displacement"`` (``x/hb``),
+        ``"relative_displacement"`` (``z/hb``), ``"velocity"`` (``x'/(wn hb)``),
+        ``"relative_velocity"`` (``z'/(wn hb)``).
+
+    Returns
+    -------
+    dict of str to Peaks
+        One :class:`Peaks` per quantity, arrays shaped like ``ratio`` and ``zeta``
+        broadcast together.
+
+    Raises
+    ------
+    ParameterError
+        For ``ratio <= 0``, ``zeta < 0``, non-finite values, mismatched shapes or an
+        unknown quantity.
+    """
+    for q in quantities:
+        if q not in QUANTITIES:
+            raise ParameterError(
+                f"`quantities`: unknown quantity {q!r}; choose from {', '.join(QUANTITIES)}"
+            )
+    r, z = _check_ratio_zeta(ratio, zeta)
+    shape = r.shape
+    rf, zf = r.ravel().astype(float), z.ravel().astype(float)
+    prim = _primary(rf, zf, quantities)
+    resid = _residual(rf, zf, quantities)
+    out = {}
+    for q in quantities:
+        pv, pt = prim[q]
+        rv, rt = resid[q]
+        out[q] = Peaks(
+            peak=np.maximum(np.abs(pv), np.abs(rv)).reshape(shape),
+            primary=pv.reshape(shape),
+            primary_time=pt.reshape(shape),
+            residual=rv.reshape(shape),
+            residual_time=rt.reshape(shape),
+        )
+    return out
