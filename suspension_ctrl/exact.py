@@ -198,14 +198,18 @@ def _primary(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict
     cand: list[tuple[np.ndarray, ...]] = []  # (quantity, point, tau, value)
     brackets: list[tuple[np.ndarray, ...]] = []  # (quantity, point, lo, hi)
     sizes = _grid_size(r)
-    for m in np.unique(sizes):
-        idx = np.flatnonzero(sizes == m)
+    regime = np.select([zeta == 0, zeta < 1, zeta == 1], [0, 1, 2], 3) + 4 * (r == 1)
+    group = sizes * 8 + regime
+    for g in np.unique(group):
+        idx = np.flatnonzero(group == g)
+        m = int(sizes[idx[0]])
         taus = np.linspace(0.0, 1.0, m + 1)
         grid = _bump_eval(taus[None, :], r[idx, None], zeta[idx, None])
         for qi in range(len(quantities)):
             val, der = grid[value_idx[qi]], grid[deriv_idx[qi]]
             ones = np.full(2 * idx.size, qi)
-            cand.append((ones, np.repeat(idx, 2), np.tile([0.0, 1.0], idx.size), val[:, [0, -1]].ravel()))
+            ends = np.tile([0.0, 1.0], idx.size)
+            cand.append((ones, np.repeat(idx, 2), ends, val[:, [0, -1]].ravel()))
             pz, jz = np.nonzero(der[:, 1:-1] == 0)
             cand.append((np.full(pz.size, qi), idx[pz], taus[jz + 1], val[pz, jz + 1]))
             pb, jb = np.nonzero(der[:, :-1] * der[:, 1:] < 0)

@@ -85,7 +85,8 @@ def kernels_source() -> str:
         exprs = sdof.free_response(regime)
         doc = (
             f"Free response from (z0, v0), {regime} regime.\n\n"
-            f"    Returns {', '.join(sdof.FREE_OUTPUTS)} (value and three derivatives in theta).\n    "
+            f"    Returns {', '.join(sdof.FREE_OUTPUTS)} "
+            "(value and three derivatives in theta).\n    "
         )
         src = _function_source(
             f"free_{regime}",

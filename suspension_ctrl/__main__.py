@@ -1,0 +1,5 @@
+"""``python -m suspension_ctrl``: the command line."""
+
+from suspension_ctrl.cli import main
+
+raise SystemExit(main())

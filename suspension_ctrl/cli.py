@@ -1,0 +1,225 @@
+"""Command line: ``suspension-ctrl`` (also ``python -m suspension_ctrl``).
+
+``suspension-ctrl spectrum --model sdof --ratio LIST --zeta LIST --format json``
+prints one row per grid point with the keys ``model``, ``damper``, ``method``,
+``ratio``, ``zeta``, ``alpha`` (``null`` for the linear damper), ``peak_acceleration``
+(over ``wn^2 hb``), ``peak_displacement`` and ``peak_relative_displacement`` (over
+``hb``), and for each of these three quantities ``primary_<q>`` and ``residual_<q>``
+(largest magnitude during and after the bump) and ``peak_time_<q>``,
+``primary_time_<q>``, ``residual_time_<q>`` (in units of ``tp``).
+
+``LIST`` is ``a,b,c`` or ``start:stop:n`` (``n`` log-spaced points).
+
+``suspension-ctrl peaks --mass M --stiffness K --damping C --height H --length L
+--speed LIST`` prints physical peaks (SI units) at each speed.
+
+A bad value prints one line ``suspension-ctrl: error: ...`` on stderr and exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import sys
+from collections.abc import Sequence
+from typing import Any, NoReturn
+
+import numpy as np
+
+from suspension_ctrl.errors import ParameterError, SimulationError
+
+PROG = "suspension-ctrl"
+
+
+class _Parser(argparse.ArgumentParser):
+    """Argument parser whose errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        raise _UsageError(message)
+
+
+class _UsageError(Exception):
+    pass
+
+
+def parse_list(name: str, text: str) -> np.ndarray:
+    """Parse ``a,b,c`` or ``start:stop:n`` (``n`` log-spaced points) into an array.
+
+    Raises
+    ------
+    ParameterError
+        Naming the option ``name`` and the offending text.
+    """
+    text = text.strip()
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, n_text = float(parts[0]), float(parts[1]), parts[2]
+            n = int(n_text)
+            if str(n) != n_text.strip() or n < 1:
+                raise ParameterError(
+                    f"`{name}`: the point count in start:stop:n must be an integer >= 1, "
+                    f"got {n_text!r}"
+                )
+            if not (start > 0 and stop > 0 and math.isfinite(start) and math.isfinite(stop)):
+                raise ParameterError(
+                    f"`{name}`: start:stop:n is log-spaced, so start and stop must be finite "
+                    f"and > 0, got {text!r}"
+                )
+            return np.geomspace(start, stop, n)
+        values = [float(p) for p in text.split(",") if p.strip() != ""]
+        if not values:
+            raise ValueError
+        return np.array(values)
+    except ParameterError:
+        raise
+    except ValueError:
+        raise ParameterError(
+            f"`{name}`: expected a,b,c or start:stop:n, got {text!r}"
+        ) from None
+
+
+def _build_parser() -> _Parser:
+    parser = _Parser(prog=PROG, description="Exact shock response of vehicle suspensions.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    sp = sub.add_parser("spectrum", help="normalised shock response spectrum")
+    sp.add_argument("--model", default="sdof", choices=["sdof"], help="suspension model")
+    sp.add_argument("--damper", default="linear", choices=["linear"], help="damper law")
+    sp.add_argument("--ratio", required=True, help="frequency ratios w/wn: a,b,c or start:stop:n")
+    sp.add_argument("--zeta", required=True, help="damping ratios: a,b,c or start:stop:n")
+    sp.add_argument("--alpha", default=None, help="damper ratio (bi-state dampers only)")
+    sp.add_argument(
+        "--method",
+        default="exact",
+        choices=["exact", "rk4-thesis"],
+        help="exact closed form (default) or fixed-step RK4 with step tp/10, peaks read "
+        "off the samples",
+    )
+    sp.add_argument("--format", default="table", choices=["json", "table", "csv"])
+
+    pk = sub.add_parser("peaks", help="physical peaks of an SDOF over a bump at given speeds")
+    pk.add_argument("--mass", type=float, required=True, help="sprung mass [kg]")
+    pk.add_argument("--stiffness", type=float, required=True, help="spring stiffness [N/m]")
+    pk.add_argument("--damping", type=float, required=True, help="damping coefficient [N s/m]")
+    pk.add_argument("--height", type=float, required=True, help="bump height [m]")
+    pk.add_argument("--length", type=float, required=True, help="bump length [m]")
+    pk.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
+    pk.add_argument("--format", default="table", choices=["json", "table", "csv"])
+    return parser
+
+
+def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
+    ratio = parse_list("--ratio", args.ratio)
+    zeta = parse_list("--zeta", args.zeta)
+    if args.alpha is not None:
+        raise ParameterError(
+            f"`--alpha`: applies only to bi-state dampers, not to --damper {args.damper}"
+        )
+    _check("--ratio", ratio, lambda a: a > 0, "> 0")
+    _check("--zeta", zeta, lambda a: a >= 0, ">= 0")
+    if args.method == "exact":
+        from suspension_ctrl.spectra import shock_spectrum
+
+        return shock_spectrum(ratio, zeta).records()
+    from suspension_ctrl.simulate import rk4_thesis
+
+    rows = []
+    for r in ratio:
+        for z in zeta:
+            pk = rk4_thesis(float(r), float(z)).sampled_peaks()
+            rows.append(
+                {
+                    "model": args.model,
+                    "damper": args.damper,
+                    "method": args.method,
+                    "ratio": float(r),
+                    "zeta": float(z),
+                    "alpha": None,
+                    "peak_acceleration": pk["acceleration"],
+                    "peak_displacement": pk["displacement"],
+                    "peak_relative_displacement": pk["relative_displacement"],
+                }
+            )
+    return rows
+
+
+def _check(name: str, arr: np.ndarray, ok, rule: str) -> None:
+    bad = arr[~(ok(arr) & np.isfinite(arr))]
+    if bad.size:
+        raise ParameterError(f"`{name}`: must be {rule}, got {bad[0]:g}")
+
+
+def _peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
+    from suspension_ctrl.inputs import VersedSineBump
+    from suspension_ctrl.params import SDOF
+    from suspension_ctrl.spectra import peaks_vs_speed
+
+    system = SDOF.from_physical(args.mass, args.stiffness, args.damping)
+    bump = VersedSineBump(height=args.height, length=args.length)
+    speeds = parse_list("--speed", args.speed)
+    _check("--speed", speeds, lambda a: a > 0, "> 0")
+    ds = peaks_vs_speed(system, bump, speeds)
+    rows = []
+    for i, s in enumerate(ds["speed"].values):
+        row: dict[str, Any] = {
+            "speed": float(s),
+            "ratio": float(ds["ratio"].values[i]),
+            "zeta": system.zeta,
+            "natural_frequency_hz": system.fn,
+        }
+        for name in ds.data_vars:
+            row[str(name)] = float(ds[name].values[i])
+        rows.append(row)
+    return rows
+
+
+def _format(rows: list[dict[str, Any]], fmt: str) -> str:
+    if fmt == "json":
+        return json.dumps(rows, indent=2, allow_nan=False)
+    keys = list(rows[0]) if rows else []
+    if fmt == "csv":
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=keys, lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: "" if v is None else v for k, v in row.items()})
+        return buf.getvalue().rstrip("\n")
+    # table: the main columns only, aligned
+    main = [k for k in keys if not k.startswith(("primary_", "residual_", "peak_time_"))]
+    cells = [[_cell(row[k]) for k in main] for row in rows]
+    widths = [max(len(k), *(len(c[i]) for c in cells)) for i, k in enumerate(main)]
+    lines = ["  ".join(k.rjust(w) for k, w in zip(main, widths, strict=True))]
+    lines += ["  ".join(c.rjust(w) for c, w in zip(cr, widths, strict=True)) for cr in cells]
+    return "\n".join(lines)
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command == "spectrum":
+            rows = _spectrum_rows(args)
+        else:
+            rows = _peaks_rows(args)
+        text = _format(rows, args.format)
+    except (_UsageError, ParameterError, SimulationError) as exc:
+        msg = str(exc).replace("\n", " ")
+        print(f"{PROG}: error: {msg}", file=sys.stderr)
+        return 2
+    print(text)
+    return 0
