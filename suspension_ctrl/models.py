@@ -83,7 +83,18 @@ def sdof_statespace(system: SDOF) -> control.StateSpace:
 
 
 def sdof_transfer_function(system: SDOF) -> control.TransferFunction:
-    """Transmissibility ``X(s)/Y(s) = (c s + k) / (m s**2 + c s + k)``."""
+    """Transmissibility ``X(s)/Y(s) = (c s + k) / (m s**2 + c s + k)``.
+
+    Parameters
+    ----------
+    system : SDOF
+        Physical or modal parameters.
+
+    Returns
+    -------
+    control.TransferFunction
+        From the base displacement ``y`` [m] to the mass displacement ``x`` [m].
+    """
     import control
 
     m, k, c = system.mass, system.stiffness, system.damping

@@ -131,6 +131,11 @@ def rk4_thesis(
 ) -> SampledResponse:
     """Classical fixed-step RK4 on ``z'' + 2 zeta z' + z = -y''``, step ``tp / steps_per_bump``.
 
+    The base acceleration jumps at both ends of the bump; it is taken on ``[0, tp)``
+    so both jumps fall on step boundaries (a step from ``tp`` sees the free system).
+    The last stage of the last step inside the bump evaluates the forcing at ``tp``
+    from inside (its limit ``r**2/2``), so the method keeps its fourth order.
+
     Parameters
     ----------
     ratio : float
@@ -171,17 +176,22 @@ def rk4_thesis(
             f"wn*h = {h:.3g}, amplification {growth:.4g} per step > 1"
         )
 
-    def rhs(th: float, s: np.ndarray) -> np.ndarray:
-        return np.array([s[1], -_ydd(th, r) - 2.0 * zeta * s[1] - s[0]])
+    def rhs(th: float, s: np.ndarray, on: bool) -> np.ndarray:
+        forcing = 0.5 * r**2 * math.cos(r * th) if on else 0.0
+        return np.array([s[1], -forcing - 2.0 * zeta * s[1] - s[0]])
 
+    # The base acceleration is taken on [0, tp): the bump's end falls on a step
+    # boundary and a step starting there sees the free system, as does every stage
+    # after it. Stage times are (i + c) h with c in {0, 1/2, 1}, compared in whole
+    # steps so that rounding cannot move the end of the bump.
     states = np.zeros((n + 1, 2))
     s = np.zeros(2)
     for i in range(n):
         th = i * h
-        k1 = rhs(th, s)
-        k2 = rhs(th + h / 2, s + h / 2 * k1)
-        k3 = rhs(th + h / 2, s + h / 2 * k2)
-        k4 = rhs(th + h, s + h * k3)
+        k1 = rhs(th, s, i < n_per)
+        k2 = rhs(th + h / 2, s + h / 2 * k1, i < n_per)
+        k3 = rhs(th + h / 2, s + h / 2 * k2, i < n_per)
+        k4 = rhs(th + h, s + h * k3, i < n_per)
         s = s + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         states[i + 1] = s
     tau = np.arange(n + 1) / n_per
