@@ -59,9 +59,8 @@ def parse_list(name: str, text: str) -> np.ndarray:
             parts = text.split(":")
             if len(parts) != 3:
                 raise ValueError
-            start, stop, n_text = float(parts[0]), float(parts[1]), parts[2]
-            n = int(n_text)
-            if str(n) != n_text.strip() or n < 1:
+            start, stop, n_text = float(parts[0]), float(parts[1]), parts[2].strip()
+            if not n_text.isdigit() or int(n_text) < 1:
                 raise ParameterError(
                     f"`{name}`: the point count in start:stop:n must be an integer >= 1, "
                     f"got {n_text!r}"
@@ -71,7 +70,7 @@ def parse_list(name: str, text: str) -> np.ndarray:
                     f"`{name}`: start:stop:n is log-spaced, so start and stop must be finite "
                     f"and > 0, got {text!r}"
                 )
-            return np.geomspace(start, stop, n)
+            return np.geomspace(start, stop, int(n_text))
         values = [float(p) for p in text.split(",") if p.strip() != ""]
         if not values:
             raise ValueError
