@@ -402,7 +402,10 @@ def section_forces(rep: Report) -> None:
 def section_claims(rep: Report) -> None:
     """The table of claims."""
     rep.add("## Claims of chapters 2-3.2 beside the exact numbers\n")
-    lines = ["| section | claim | reference | exact (this project) | verdict |", "|---|---|---|---|---|"]
+    lines = [
+        "| section | claim | reference | exact (this project) | verdict |",
+        "|---|---|---|---|---|",
+    ]
     for c in rep.claims:
         lines.append(f"| {c.section} | {c.claim} | {c.reference} | {c.exact} | {c.verdict} |")
     rep.add("\n".join(lines))

@@ -64,7 +64,7 @@ def peak(name: str, r: float, zeta: float, tau_end: float | None = None, n: int 
         i = int(np.argmax(vals))
         a, b = th[max(i - 1, 0)], th[min(i + 1, n - 1)]
         res = minimize_scalar(
-            lambda t: -abs(float(quantity(name, r, zeta, t, sol.sol(t), on))),
+            lambda t, sol=sol, on=on: -abs(float(quantity(name, r, zeta, t, sol.sol(t), on))),
             bounds=(a, b), method="bounded", options={"xatol": 1e-13 * max(1.0, b)},
         )
         best = max(best, vals[i], -res.fun)
