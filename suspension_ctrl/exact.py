@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import expm
 from scipy.optimize import elementwise
 
 from suspension_ctrl import _validate as v
@@ -47,6 +48,11 @@ DEFAULT_QUANTITIES = ("acceleration", "displacement", "relative_displacement", "
 
 _BUMP_INDEX = {name: i for i, name in enumerate(_k.BUMP_OUTPUTS)}
 _SAMPLES_PER_PERIOD = 16
+#: Below this value of ``(1 - r**2)**2 + (2 zeta r)**2`` (lightly damped and close to
+#: resonance) the partial-fraction coefficients grow like its inverse square root and
+#: cancel, losing about ``eps / D`` in relative accuracy; there the bump response is
+#: evaluated from the matrix exponential instead.
+_NEAR_RESONANCE = 1e-4
 
 
 def bump_regime(ratio: np.ndarray, zeta: np.ndarray) -> np.ndarray:
@@ -82,19 +88,55 @@ def _masks(zeta: np.ndarray, r: np.ndarray | None = None) -> list[tuple[np.ndarr
     return masks
 
 
+def _near_resonance(r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    d = (1.0 - r**2) ** 2 + (2.0 * zeta * r) ** 2
+    return (d < _NEAR_RESONANCE) & ~((zeta == 0) & (r == 1))
+
+
+def _bump_expm(tau: np.ndarray, r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """Bump-kernel outputs from the matrix exponential of the augmented system.
+
+    State ``(z, z', c, s)`` with ``c = (r**2/2) cos(r theta)``, ``s = (r**2/2) sin(r
+    theta)`` (the input's generator: ``c' = -r s``, ``s' = r c``) and ``z'' = -z - 2 zeta
+    z' - c``. Well conditioned at and near resonance, where the closed form cancels.
+    """
+    theta = TWO_PI * tau / r
+    n = tau.size
+    m = np.zeros((n, 4, 4))
+    m[:, 0, 1] = 1.0
+    m[:, 1, 0] = -1.0
+    m[:, 1, 1] = -2.0 * zeta
+    m[:, 1, 2] = -1.0
+    m[:, 2, 3] = -r
+    m[:, 3, 2] = r
+    w0 = np.zeros((n, 4))
+    w0[:, 2] = 0.5 * r**2
+    w = np.einsum("nij,nj->ni", expm(m * theta[:, None, None]), w0)
+    z, zd, c, sn = w.T
+    zdd = -z - 2.0 * zeta * zd - c
+    zddd = -zd - 2.0 * zeta * zdd + r * sn
+    y = 0.5 * (1.0 - np.cos(r * theta))
+    yd = 0.5 * r * np.sin(r * theta)
+    return np.array([z, zd, zdd, zddd, z + y, zd + yd, zdd + c, zddd - r * sn])
+
+
 def _bump_eval(tau: np.ndarray, r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """All bump-kernel outputs, shape ``(8, *broadcast shape)``."""
     tau, r, zeta = np.broadcast_arrays(tau, r, zeta)
     shape = tau.shape
     tau, r, zeta = tau.ravel(), r.ravel(), zeta.ravel()
     out = np.empty((len(_k.BUMP_OUTPUTS), tau.size))
+    near = _near_resonance(r, zeta)
     for mask, fn in _masks(zeta, r):
+        mask = mask & ~near
         if mask.all():
             for i, val in enumerate(fn(tau, r, zeta)):
                 out[i] = val
         elif mask.any():
             for i, val in enumerate(fn(tau[mask], r[mask], zeta[mask])):
                 out[i, mask] = val
+    if near.any():
+        out[:, near] = _bump_expm(tau[near], r[near], zeta[near])
     return out.reshape((len(_k.BUMP_OUTPUTS), *shape))
 
 
