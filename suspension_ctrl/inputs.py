@@ -10,6 +10,10 @@ import numpy as np
 from suspension_ctrl import _validate as v
 
 
+def _scalar(a: np.ndarray) -> float | np.ndarray:
+    return float(a) if np.ndim(a) == 0 else a
+
+
 @dataclass(frozen=True)
 class VersedSineBump:
     """Versed-sine bump ``y = h/2 (1 - cos(2 pi s / L))`` for ``0 <= s <= L``.
@@ -33,18 +37,18 @@ class VersedSineBump:
         object.__setattr__(self, "height", v.positive_scalar("height", self.height))
         object.__setattr__(self, "length", v.positive_scalar("length", self.length))
 
-    def duration(self, speed: float | np.ndarray) -> np.ndarray:
-        """Time to cross the bump ``tp = L / v`` [s] at ``speed`` [m/s]."""
-        return self.length / v.positive("speed", speed)
+    def duration(self, speed: float | np.ndarray) -> float | np.ndarray:
+        """Time to cross the bump ``tp = L / v`` [s] at ``speed`` [m/s] (float for a scalar)."""
+        return _scalar(self.length / v.positive("speed", speed))
 
-    def frequency(self, speed: float | np.ndarray) -> np.ndarray:
-        """Input frequency ``w = 2 pi v / L`` [rad/s] at ``speed`` [m/s]."""
-        return 2.0 * math.pi * v.positive("speed", speed) / self.length
+    def frequency(self, speed: float | np.ndarray) -> float | np.ndarray:
+        """Input frequency ``w = 2 pi v / L`` [rad/s] at ``speed`` [m/s] (float for a scalar)."""
+        return _scalar(2.0 * math.pi * v.positive("speed", speed) / self.length)
 
-    def speed_for_ratio(self, ratio: float | np.ndarray, wn: float) -> np.ndarray:
-        """Speed [m/s] at which ``w / wn`` equals ``ratio`` for natural frequency ``wn``."""
+    def speed_for_ratio(self, ratio: float | np.ndarray, wn: float) -> float | np.ndarray:
+        """Speed [m/s] at which ``w / wn`` equals ``ratio`` for natural frequency ``wn`` [rad/s]."""
         r = v.positive("ratio", ratio)
-        return r * v.positive_scalar("wn", wn) * self.length / (2.0 * math.pi)
+        return _scalar(r * v.positive_scalar("wn", wn) * self.length / (2.0 * math.pi))
 
     def displacement(self, t: np.ndarray, speed: float) -> tuple[np.ndarray, ...]:
         """Base displacement and its first three time derivatives at times ``t`` [s].

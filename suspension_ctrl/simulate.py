@@ -79,6 +79,8 @@ class SampledResponse:
     ----------
     tau : ndarray
         Sample times ``t / tp`` [-].
+    y : ndarray
+        Base displacement over ``hb``.
     x, z : ndarray
         Absolute and relative displacement over ``hb``.
     x_d, z_d : ndarray
@@ -88,6 +90,7 @@ class SampledResponse:
     """
 
     tau: np.ndarray
+    y: np.ndarray
     x: np.ndarray
     z: np.ndarray
     x_d: np.ndarray
@@ -105,13 +108,11 @@ class SampledResponse:
 
 
 def _assemble(tau, z, zd, r, zeta) -> SampledResponse:
-    theta = TWO_PI * tau / r
     on = (tau >= 0) & (tau <= 1)
     y = np.where(on, 0.5 * (1 - np.cos(TWO_PI * tau)), 0.0)
     yd = np.where(on, 0.5 * r * np.sin(TWO_PI * tau), 0.0)
-    del theta
     return SampledResponse(
-        tau=tau, x=z + y, z=z, x_d=zd + yd, z_d=zd, x_dd=-z - 2.0 * zeta * zd
+        tau=tau, y=y, x=z + y, z=z, x_d=zd + yd, z_d=zd, x_dd=-z - 2.0 * zeta * zd
     )
 
 

@@ -212,7 +212,7 @@ def peaks_vs_speed(
     xarray.Dataset
         Dimension ``speed`` [m/s]; ``peak_acceleration`` [m/s^2], ``peak_displacement``
         [m], ``peak_relative_displacement`` [m], ``peak_relative_velocity`` [m/s], each
-        with ``*_time`` [s] (time since the wheel reached the bump), and the
+        with ``peak_time_*`` [s] (time since the wheel reached the bump), and the
         normalised coordinates ``ratio`` and ``duration`` (``tp`` [s]).
     """
     import xarray as xr
@@ -231,7 +231,7 @@ def peaks_vs_speed(
     data = {}
     for q, (k, unit) in scale.items():
         data[f"peak_{q}"] = ("speed", k * peaks[q].peak, {"units": unit})
-        data[f"peak_{q}_time"] = ("speed", peaks[q].time * tp, {"units": "s"})
+        data[f"peak_time_{q}"] = ("speed", peaks[q].time * tp, {"units": "s"})
     return xr.Dataset(
         data,
         coords={
