@@ -104,7 +104,16 @@ def partial_fractions() -> tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr]:
     rhs = (a * s + b) * (s**2 + 2 * zeta * s + 1) + (c * s + d) * (s**2 + r**2)
     eqs = sp.Poly(sp.expand(rhs - lhs), s).all_coeffs()
     sol = sp.solve(eqs, [a, b, c, d], dict=True)[0]
-    return tuple(sp.factor(sol[k]) for k in (a, b, c, d))
+    # Written over D = (1 - r**2)**2 + (2 zeta r)**2 unexpanded: its expanded form
+    # r**4 - 2 r**2 + 1 + ... cancels in floating point next to the resonance.
+    den = (1 - r**2) ** 2 + (2 * zeta * r) ** 2
+    out = []
+    for k in (a, b, c, d):
+        num = sp.factor(sp.cancel(sol[k] * den))
+        if sp.Poly(sp.denom(num), r, zeta).total_degree() != 0:
+            raise AssertionError(f"partial fraction {k} is not a polynomial over D")
+        out.append(num / den)
+    return tuple(out)
 
 
 def bump_transfer() -> sp.Expr:
