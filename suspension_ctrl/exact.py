@@ -47,7 +47,20 @@ QUANTITIES: dict[str, tuple[str, str, object]] = {
 DEFAULT_QUANTITIES = ("acceleration", "displacement", "relative_displacement", "relative_velocity")
 
 _BUMP_INDEX = {name: i for i, name in enumerate(_k.BUMP_OUTPUTS)}
-_SAMPLES_PER_PERIOD = 16
+#: Second derivative of each quantity during the bump, as the kernel output it equals;
+#: for the acceleration it is ``-z'' - 2 zeta z'''`` (marked by ``True``).
+_SECOND = {
+    "acceleration": (_BUMP_INDEX["z_dd"], True),
+    "displacement": (_BUMP_INDEX["x_dd"], False),
+    "relative_displacement": (_BUMP_INDEX["z_dd"], False),
+    "velocity": (_BUMP_INDEX["x_ddd"], False),
+    "relative_velocity": (_BUMP_INDEX["z_ddd"], False),
+}
+#: Bracketing grid: samples per period of the faster of the input and the free
+#: oscillation. The grid only brackets roots of ``q'``; a discrete maximum of ``|q|``
+#: without a sign change of ``q'`` beside it (two roots inside one interval) is refined
+#: by a bracketed minimisation, so the grid density is a matter of speed only.
+_SAMPLES_PER_PERIOD = 12
 #: Below this value of ``(1 - r**2)**2 + (2 zeta r)**2`` (lightly damped and close to
 #: resonance) the partial-fraction coefficients grow like its inverse square root and
 #: cancel, losing about ``eps / D`` in relative accuracy; there the bump response is
@@ -204,9 +217,16 @@ def normalised_response(ratio: float, zeta: float, tau: np.ndarray) -> dict[str,
 
 
 def _grid_size(r: np.ndarray) -> np.ndarray:
-    """Samples across the bump: at least 16 per period of either oscillation."""
+    """Grid intervals across the bump: at least 12 per period of either oscillation.
+
+    The number of natural periods in the bump, ``1/r``, is rounded up to 1, 2, 3, 4, 6,
+    8, 12, ... so that points share grids (one kernel call per grid).
+    """
     periods = np.maximum(1.0, 1.0 / r)
-    return (_SAMPLES_PER_PERIOD * 2 ** np.ceil(np.log2(periods))).astype(int)
+    k = np.ceil(np.log2(periods) * 2.0) / 2.0
+    nice = np.where(k % 1 == 0, 2.0**k, 1.5 * 2.0 ** np.floor(k))
+    nice = np.maximum(nice, np.ceil(periods))
+    return (_SAMPLES_PER_PERIOD * nice).astype(int)
 
 
 def _best(p: np.ndarray, value: np.ndarray, tau: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
@@ -225,6 +245,78 @@ def _best(p: np.ndarray, value: np.ndarray, tau: np.ndarray, n: int) -> tuple[np
 def _select(values: np.ndarray, which: np.ndarray) -> np.ndarray:
     """``values[which[i], i]`` for a ``(8, n)`` array of kernel outputs."""
     return np.take_along_axis(values, which[None, :], axis=0)[0]
+
+
+def _refine_maximum(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, r: np.ndarray, zeta: np.ndarray, which: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Maximise ``|q|`` on ``[a, c]`` given ``|q(b)| >= |q(a)|, |q(c)|``; returns (tau, q)."""
+
+    def f(x: np.ndarray, rr: np.ndarray, zz: np.ndarray) -> np.ndarray:
+        return -np.abs(_bump_eval(x, rr, zz)[which])
+
+    res = elementwise.find_minimum(f, (a, b, c), args=(r, zeta))
+    return res.x, _bump_eval(res.x, r, zeta)[which]
+
+
+def _bracketed_newton(
+    lo: np.ndarray,
+    hi: np.ndarray,
+    glo: np.ndarray,
+    ghi: np.ndarray,
+    r: np.ndarray,
+    zeta: np.ndarray,
+    d1: np.ndarray,
+    d2: np.ndarray,
+    accel: np.ndarray,
+    max_iter: int = 12,
+) -> np.ndarray:
+    """Roots in ``tau`` of ``g = q'`` inside brackets ``[lo, hi]`` where it changes sign.
+
+    Newton's method on ``g`` with the exact ``g' = q''`` from the kernels, kept inside
+    the shrinking bracket (a step leaving it is replaced by bisection), vectorised over
+    all brackets; elements not converged after ``max_iter`` steps are finished by
+    :func:`scipy.optimize.elementwise.find_root`. ``d1`` and ``d2`` index the kernel
+    outputs of ``q'`` and ``q''``; where ``accel`` is set, ``q''`` is the acceleration's
+    ``-z'' - 2 zeta z'''`` and ``d2`` indexes ``z''``.
+    """
+    lo, hi, glo = lo.copy(), hi.copy(), glo.copy()
+    t = lo - glo * (hi - lo) / (ghi - glo)
+    active = np.arange(lo.size)
+    scale = TWO_PI / r
+    i_zddd = _BUMP_INDEX["z_ddd"]
+    for _ in range(max_iter):
+        a = active
+        vals = _bump_eval(t[a], r[a], zeta[a])
+        g = _select(vals, d1[a])
+        dg = _select(vals, d2[a])
+        acc = accel[a]
+        dg = np.where(acc, -dg - 2.0 * zeta[a] * vals[i_zddd], dg) * scale[a]
+        same = np.sign(g) == np.sign(glo[a])
+        lo[a] = np.where(same, t[a], lo[a])
+        glo[a] = np.where(same, g, glo[a])
+        hi[a] = np.where(same, hi[a], t[a])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = t[a] - g / dg
+        inside = (step >= lo[a]) & (step <= hi[a]) & np.isfinite(step)
+        new = np.where(inside, step, 0.5 * (lo[a] + hi[a]))
+        # quadratic convergence: after a Newton step below 1e-9 the error is ~1e-18
+        # (tau is in [0, 1]: a bracket narrower than 1e-15 is as good as converged)
+        done = (inside & (np.abs(new - t[a]) <= 1e-9)) | (g == 0) | (hi[a] - lo[a] <= 1e-15)
+        t[a] = np.where(g == 0, t[a], new)
+        active = a[~done]
+        if active.size == 0:
+            return t
+    a = active
+
+    def f(x: np.ndarray, rr: np.ndarray, zz: np.ndarray, which: np.ndarray) -> np.ndarray:
+        return _select(_bump_eval(x, rr, zz), which)
+
+    res = elementwise.find_root(
+        f, (lo[a], hi[a]), args=(r[a], zeta[a], d1[a]), tolerances={"xatol": 1e-15}
+    )
+    t[a] = res.x
+    return t
 
 
 def _primary(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict:
@@ -248,23 +340,42 @@ def _primary(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict
         taus = np.linspace(0.0, 1.0, m + 1)
         grid = _bump_eval(taus[None, :], r[idx, None], zeta[idx, None])
         for qi in range(len(quantities)):
-            val, der = grid[value_idx[qi]], grid[deriv_idx[qi]]
+            val, der = grid[value_idx[qi]], grid[deriv_idx[qi]].copy()
+            # starting from rest, a derivative that vanishes at tau = 0 does so only up
+            # to rounding; that noise must not bracket a root next to the start
+            start_noise = np.abs(der[:, 0]) <= 1e-12 * np.abs(der).max(axis=1)
+            der[start_noise, 0] = 0.0
             ones = np.full(2 * idx.size, qi)
             ends = np.tile([0.0, 1.0], idx.size)
             cand.append((ones, np.repeat(idx, 2), ends, val[:, [0, -1]].ravel()))
             pz, jz = np.nonzero(der[:, 1:-1] == 0)
             cand.append((np.full(pz.size, qi), idx[pz], taus[jz + 1], val[pz, jz + 1]))
-            pb, jb = np.nonzero(der[:, :-1] * der[:, 1:] < 0)
-            brackets.append((np.full(pb.size, qi), idx[pb], taus[jb], taus[jb + 1]))
-    bq, bp, lo, hi = (np.concatenate(c) for c in zip(*brackets, strict=True))
+            sign_change = der[:, :-1] * der[:, 1:] < 0
+            pb, jb = np.nonzero(sign_change)
+            # discrete interior maxima of |q| with no sign change of q' beside them
+            mag = np.abs(val)
+            local = (mag[:, 1:-1] >= mag[:, :-2]) & (mag[:, 1:-1] >= mag[:, 2:])
+            lone = local & ~sign_change[:, :-1] & ~sign_change[:, 1:] & (der[:, 1:-1] != 0)
+            pl, jl = np.nonzero(lone)
+            if pl.size:
+                tl, vl = _refine_maximum(
+                    taus[jl], taus[jl + 1], taus[jl + 2], r[idx][pl], zeta[idx][pl],
+                    value_idx[qi],
+                )
+                cand.append((np.full(pl.size, qi), idx[pl], tl, vl))
+            brackets.append(
+                (np.full(pb.size, qi), idx[pb], taus[jb], taus[jb + 1],
+                 der[pb, jb], der[pb, jb + 1])
+            )
+    bq, bp, lo, hi, glo, ghi = (np.concatenate(c) for c in zip(*brackets, strict=True))
     if bq.size:
-
-        def f(t: np.ndarray, rr: np.ndarray, zz: np.ndarray, which: np.ndarray) -> np.ndarray:
-            return _select(_bump_eval(t, rr, zz), which)
-
-        res = elementwise.find_root(f, (lo, hi), args=(r[bp], zeta[bp], deriv_idx[bq]))
-        values = _select(_bump_eval(res.x, r[bp], zeta[bp]), value_idx[bq])
-        cand.append((bq, bp, res.x, values))
+        second = np.array([_SECOND[q][0] for q in quantities])
+        accel = np.array([_SECOND[q][1] for q in quantities])
+        root = _bracketed_newton(
+            lo, hi, glo, ghi, r[bp], zeta[bp], deriv_idx[bq], second[bq], accel[bq]
+        )
+        values = _select(_bump_eval(root, r[bp], zeta[bp]), value_idx[bq])
+        cand.append((bq, bp, root, values))
     cq, cp, ct, cv = (np.concatenate(c) for c in zip(*cand, strict=True))
     result = {}
     for qi, q in enumerate(quantities):
