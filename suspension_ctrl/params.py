@@ -74,7 +74,7 @@ class SDOF:
             raise ParameterError(f"give exactly one of `fn` and `wn`, got fn={fn}, wn={wn}")
         if fn is not None:
             wn = 2.0 * math.pi * v.positive_scalar("fn", fn)
-        return cls(wn=float(wn), zeta=zeta, mass=mass)
+        return cls(wn=v.positive_scalar("wn", wn), zeta=zeta, mass=mass)
 
     @property
     def fn(self) -> float:

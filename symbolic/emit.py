@@ -52,6 +52,53 @@ def _function_source(name: str, args: list[sp.Symbol], exprs: list[sp.Expr], doc
     return "\n".join(lines)
 
 
+def _modal_function_source(
+    name: str,
+    args: list[sp.Symbol],
+    time: sp.Expr,
+    exprs: list[sp.Expr],
+    doc: str,
+    keep: sp.Expr | None = None,
+) -> str:
+    """A kernel evaluating ``sum coefficient(r, zeta) * time functions(theta)``.
+
+    ``time`` is ``theta`` in terms of the arguments. Coefficients broadcast against
+    the time functions, so a grid call with ``r`` of shape ``(n, 1)`` and ``tau`` of
+    shape ``(1, m)`` computes each coefficient once per point.
+    """
+    printer = _Printer()
+    atoms, terms = sdof.modal_form(exprs, keep=keep)
+    lines = [f"def {name}({', '.join(a.name for a in args)}):", f'    """{doc}"""']
+    lines.append(f"    theta = {printer.doprint(time)}")
+    funcs = {k: f for k, f in atoms.items() if f != sdof.theta}
+    arg_subs, arg_red = sp.cse(
+        [f.args[0] for f in funcs.values()], symbols=sp.numbered_symbols("a_"),
+        optimizations="basic",
+    )
+    for sym, sub in arg_subs:
+        lines.append(f"    {sym} = {printer.doprint(sub)}")
+    for (k, f), arg in zip(funcs.items(), arg_red, strict=True):
+        lines.append(f"    {k} = {printer.doprint(f.func(arg))}")
+    theta_sym = next(k for k, f in atoms.items() if f == sdof.theta)
+    outputs = []
+    for t in terms:
+        total = sp.S.Zero
+        for exps, coeff in t.items():
+            mono = sp.Mul(*[k**e for k, e in zip(atoms, exps, strict=True) if e])
+            total += coeff * mono
+        outputs.append(total.subs(theta_sym, sdof.theta))
+    replacements, reduced = sp.cse(
+        outputs, symbols=sp.numbered_symbols("t_"), optimizations="basic"
+    )
+    for sym, sub in replacements:
+        lines.append(f"    {sym} = {printer.doprint(sub)}")
+    lines.append("    return (")
+    for e in reduced:
+        lines.append(f"        {printer.doprint(e)},")
+    lines.append("    )")
+    return "\n".join(lines)
+
+
 def kernels_source() -> str:
     """Source text of ``suspension_ctrl/_generated/sdof_kernels.py``."""
     parts = [
@@ -72,13 +119,15 @@ def kernels_source() -> str:
         "",
     ]
     for regime in sdof.BUMP_REGIMES:
-        exprs = sdof.bump_response(regime)
+        exprs = sdof.bump_response_theta(regime)
         doc = (
             f"Response during the bump from rest, {regime} regime.\n\n"
             f"    Returns {', '.join(sdof.BUMP_OUTPUTS)} (normalised by hb, wn hb, ...).\n    "
         )
-        src = _function_source(
-            f"bump_{regime}", [sdof.tau, sdof.r, sdof.zeta], list(exprs.values()), doc
+        time = 2 * sp.pi * sdof.tau / (1 if regime == "undamped_resonant" else sdof.r)
+        src = _modal_function_source(
+            f"bump_{regime}", [sdof.tau, sdof.r, sdof.zeta], time, list(exprs.values()), doc,
+            keep=None if regime == "undamped_resonant" else sdof.resonance_denominator(regime),
         )
         parts += ["", src, ""]
     for regime in sdof.FREE_REGIMES:

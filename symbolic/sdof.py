@@ -141,13 +141,67 @@ def bump_relative_displacement(regime: str) -> sp.Expr:
         return sp.simplify(_ilt(sp.apart(z_s, s)))
     if regime not in FREE_REGIMES:
         raise ValueError(f"unknown regime {regime!r}")
-    a, b, c, d = partial_fractions()
+    # Invert with placeholder coefficients, then substitute the partial fractions, so
+    # that the transform's simplifications cannot expand their common denominator.
+    pa, pb, pc, pd = sp.symbols("A B C D")
+    z = _ilt((pa * s + pb) / (s**2 + r**2)) + _quadratic_inverse(pc, pd, regime)
     fixed = {"undamped": {zeta: 0}, "critical": {zeta: 1}}.get(regime, {})
-    a, b = a.subs(fixed), b.subs(fixed)
-    forced = _ilt((a * s + b) / (s**2 + r**2))
-    z = forced + _quadratic_inverse(c, d, regime)
-    return z.subs(fixed).replace(sp.exp, lambda arg: sp.exp(sp.cancel(arg)))
+    coeffs = {k: v.subs(fixed) for k, v in zip((pa, pb, pc, pd), partial_fractions(), strict=True)}
+    z = z.subs(fixed).subs(coeffs)
+    return z.replace(sp.exp, lambda arg: sp.exp(sp.cancel(arg)))
 
+
+def resonance_denominator(regime: str) -> sp.Expr:
+    """``D = (1 - r**2)**2 + (2 zeta r)**2`` as it appears in a regime's closed form."""
+    den = (1 - r**2) ** 2 + (2 * zeta * r) ** 2
+    return den.subs({"undamped": {zeta: 0}, "critical": {zeta: 1}}.get(regime, {}))
+
+
+def modal_form(
+    exprs: list[sp.Expr], keep: sp.Expr | None = None
+) -> tuple[dict[sp.Symbol, sp.Expr], list[dict[tuple, sp.Expr]]]:
+    """Split responses into shared time functions of ``theta`` and their coefficients.
+
+    Every response here is a sum of products of ``cos``, ``sin`` and ``exp`` of
+    multiples of ``theta`` (and powers of ``theta`` at the degenerate regimes) with
+    coefficients in ``r`` and ``zeta`` only; the numeric kernels evaluate the
+    coefficients once per parameter point and the time functions once per time.
+
+    Returns
+    -------
+    atoms : dict
+        Placeholder symbol ``f_i`` -> time function (``cos(r theta)``,
+        ``exp(-zeta theta)``, ..., and ``theta`` itself last).
+    terms : list of dict
+        For each expression, monomial exponents over the placeholders -> coefficient
+        (free of ``theta``).
+
+    ``keep`` is a subexpression left as it is (not expanded) in the coefficients.
+    """
+    funcs: set[sp.Expr] = set()
+    for e in exprs:
+        funcs |= {f for f in e.atoms(sp.cos, sp.sin, sp.exp) if f.has(theta)}
+    ordered = sorted(funcs, key=sp.default_sort_key)
+    atoms = {sp.Symbol(f"f_{i}"): f for i, f in enumerate(ordered)}
+    t_sym = sp.Symbol(f"f_{len(ordered)}")
+    back = {f: k for k, f in atoms.items()}
+    atoms[t_sym] = theta
+    held = sp.Dummy("held")
+    out = []
+    for e in exprs:
+        if keep is not None:
+            e = e.xreplace({keep: held})
+        replaced = sp.expand(e.xreplace(back).subs(theta, t_sym))
+        poly = sp.Poly(replaced, *atoms)
+        terms = {}
+        for exps, coeff in poly.terms():
+            if coeff.has(theta):
+                raise AssertionError(f"coefficient depends on theta: {coeff}")
+            terms[exps] = sp.factor(coeff).xreplace({held: keep}) if keep is not None else (
+                sp.factor(coeff)
+            )
+        out.append(terms)
+    return atoms, out
 
 
 @cache
@@ -173,6 +227,17 @@ FREE_OUTPUTS = ("q", "q_d", "q_dd", "q_ddd")
 
 
 @cache
+def bump_response_theta(regime: str) -> dict[str, sp.Expr]:
+    """As :func:`bump_response`, as functions of ``theta = wn t`` instead of ``tau``."""
+    zs = _derivatives(bump_relative_displacement(regime))
+    ys = list(base_input().values())
+    if regime == "undamped_resonant":
+        ys = [y.subs(r, 1) for y in ys]
+    xs = [zi + yi for zi, yi in zip(zs, ys, strict=True)]
+    return dict(zip(BUMP_OUTPUTS, zs + xs, strict=True))
+
+
+@cache
 def bump_response(regime: str) -> dict[str, sp.Expr]:
     """Relative and absolute response during the bump, as functions of ``tau = t/tp``.
 
@@ -184,15 +249,10 @@ def bump_response(regime: str) -> dict[str, sp.Expr]:
         ``x'''/(wn**3 hb)``, in terms of ``tau``, ``r`` and ``zeta`` (for the
         resonant regime ``r = 1``, ``zeta = 0``).
     """
-    zs = _derivatives(bump_relative_displacement(regime))
-    ys = list(base_input().values())
-    if regime == "undamped_resonant":
-        ys = [y.subs(r, 1) for y in ys]
-    xs = [zi + yi for zi, yi in zip(zs, ys, strict=True)]
     to_tau = {theta: 2 * sp.pi * tau / r}
     if regime == "undamped_resonant":
         to_tau = {theta: 2 * sp.pi * tau}
-    return {k: v.subs(to_tau) for k, v in zip(BUMP_OUTPUTS, zs + xs, strict=True)}
+    return {k: v.subs(to_tau) for k, v in bump_response_theta(regime).items()}
 
 
 @cache
