@@ -9,6 +9,9 @@ prints one row per grid point with the keys ``model``, ``damper``, ``method``,
 ``primary_time_<q>``, ``residual_time_<q>`` (in units of ``tp``).
 
 ``LIST`` is ``a,b,c`` or ``start:stop:n`` (``n`` log-spaced points).
+``--method short-bump|long-bump`` gives the same keys from the approximate laws of
+:mod:`suspension_ctrl.approximations` (without the primary/residual split);
+``--method rk4-thesis`` reads the peaks off fixed-step RK4 samples.
 
 ``suspension-ctrl peaks --mass M --stiffness K --damping C --height H --length L
 --speed LIST`` prints physical peaks (SI units) at each speed.
@@ -96,9 +99,9 @@ def _build_parser() -> _Parser:
     sp.add_argument(
         "--method",
         default="exact",
-        choices=["exact", "rk4-thesis"],
-        help="exact closed form (default) or fixed-step RK4 with step tp/10, peaks read "
-        "off the samples",
+        choices=["exact", "short-bump", "long-bump", "rk4-thesis"],
+        help="exact closed form (default); short-bump or long-bump laws; or fixed-step "
+        "RK4 with step tp/10, peaks read off the samples",
     )
     sp.add_argument("--format", default="table", choices=["json", "table", "csv"])
 
@@ -126,6 +129,24 @@ def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
         from suspension_ctrl.spectra import shock_spectrum
 
         return shock_spectrum(ratio, zeta).records()
+    if args.method in ("short-bump", "long-bump"):
+        from suspension_ctrl.approximations import peaks
+
+        rr, zz = np.meshgrid(ratio, zeta, indexing="ij")
+        pk = peaks(rr, zz, args.method)
+        return [
+            {
+                "model": args.model,
+                "damper": args.damper,
+                "method": args.method,
+                "ratio": float(rr[i, j]),
+                "zeta": float(zz[i, j]),
+                "alpha": None,
+                **{f"peak_{q}": float(pk[q][i, j]) for q in pk},
+            }
+            for i in range(ratio.size)
+            for j in range(zeta.size)
+        ]
     from suspension_ctrl.simulate import rk4_thesis
 
     rows = []

@@ -136,7 +136,7 @@ def section_time_histories(rep: Report) -> None:
             ax.plot(tau, ex[key], label="exact")
             every = max(1, rk.tau.size // 80)
             ax.plot(rk.tau, getattr(rk, key), "o", ms=3.5, markevery=every,
-                    label="RK4, step tp/10" + (f" (every {every}th)" if every > 1 else ""))
+                    label="RK4, step tp/10" + (f" (1 in {every} shown)" if every > 1 else ""))
             if key == "x":
                 ax.plot(tau, ex["y"], "--", color="0.5", lw=0.9, label=r"bump $y/h_b$")
             ax.set_ylabel(label)

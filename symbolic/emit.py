@@ -17,7 +17,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from symbolic import sdof
+from symbolic import approximations, sdof
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent / "suspension_ctrl" / "_generated"
 
@@ -173,11 +173,72 @@ def expressions_source() -> str:
     return "\n".join(parts) + "\n"
 
 
+def approx_kernels_source() -> str:
+    """Source text of ``suspension_ctrl/_generated/approx_kernels.py``."""
+    short = approximations.short_bump_series("x_dd")
+    exprs = [short[-1], short[0], short[1]]
+    exprs += [sp.diff(e, sdof.tau) for e in exprs]
+    end = approximations.short_bump_end_state()
+    parts = [
+        HEADER.format(source="approximations.py", version=sp.__version__),
+        '"""Short-bump expansion of the SDOF acceleration (normalised: hb = 1, wn = 1).',
+        "",
+        "``x''/(wn^2 hb) = r a1(tau) + a0(tau) + a_1(tau) / r + O(1/r^2)`` during the bump;",
+        "the end state ``z(tp), z'(tp)`` to leading order in ``1/r``.",
+        '"""',
+        "",
+        "import numpy as np",
+        "",
+        "",
+        _function_source(
+            "short_bump_acceleration",
+            [sdof.tau, sdof.zeta],
+            exprs,
+            "Coefficients a1, a0, a_1 of r, 1, 1/r and their derivatives in tau.\n    ",
+        ),
+        "",
+        "",
+        _function_source(
+            "short_bump_end_state",
+            [sdof.r, sdof.zeta],
+            [end["z"], end["z_d"]],
+            "Leading terms of z(tp)/hb and z'(tp)/(wn hb).\n    ",
+        ),
+    ]
+    return "\n".join(parts).rstrip() + "\n"
+
+
+def approx_expressions_source() -> str:
+    """Source text of ``suspension_ctrl/_generated/approx_expressions.py``."""
+    parts = [
+        HEADER.format(source="approximations.py", version=sp.__version__),
+        '"""SymPy expressions of the short- and long-bump expansions (strings for sympify)."""',
+        "",
+        "SHORT = {",
+    ]
+    for q in ("x_dd", "x", "z", "z_d"):
+        parts.append(f"    {q!r}: {{")
+        for k, v in approximations.short_bump_series(q).items():
+            parts.append(f"        {k!r}: {sp.srepr(v)!r},")
+        parts.append("    },")
+    parts += ["}", "", "LONG = {"]
+    for q in ("x_dd", "z"):
+        parts.append(f"    {q!r}: {{")
+        for k, v in approximations.long_bump_series(q).items():
+            if k in (2, 4):
+                parts.append(f"        {k!r}: {sp.srepr(v)!r},")
+        parts.append("    },")
+    parts += ["}"]
+    return "\n".join(parts) + "\n"
+
+
 def generated_files() -> dict[str, str]:
     """All generated files, by name inside ``suspension_ctrl/_generated``."""
     return {
         "sdof_kernels.py": kernels_source(),
         "sdof_expressions.py": expressions_source(),
+        "approx_kernels.py": approx_kernels_source(),
+        "approx_expressions.py": approx_expressions_source(),
     }
 
 
