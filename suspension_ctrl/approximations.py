@@ -407,7 +407,7 @@ def validity_summary(vm: xr.Dataset | None = None) -> dict[str, dict[float, str]
                 big_b = np.abs(1 - 4 * z[sel] ** 2) / 2
                 x = np.nanmax(th[sel] * z[sel] / big_b)
                 out[law][tol] = (
-                    f"within {pct} where zeta r >= {x:.3g} |1 - 4 zeta^2|/2 "
+                    f"within {pct} where zeta r >= {x:.3g} abs(1 - 4 zeta^2)/2 "
                     "(zeta in [0.05, 1.5], 0.1 or more from 1/2); never at zeta = 0"
                 )
             elif law.startswith("short/"):
