@@ -514,8 +514,9 @@ def section_approximations(rep: Report) -> None:
         ax.set_xlabel(r"frequency ratio $\omega/\omega_n$")
     for ax in axes[:, 0]:
         ax.set_ylabel(r"damping ratio $\zeta$")
-    cbar = fig.colorbar(cf, ax=axes, shrink=0.8)
-    cbar.set_label(r"$\log_{10}$ |law / exact - 1|")
+    cbar = fig.colorbar(cf, ax=axes, shrink=0.8, ticks=levels)
+    cbar.ax.set_yticklabels(["0.1 %", "1 %", "5 %", "10 %", "100 %", "1000 %"])
+    cbar.set_label("relative error |law / exact - 1| (log scale)")
     rep.figure(fig, "validity_maps",
                "Relative error of each peak-acceleration law against the exact peak; "
                "contours at 1 %, 5 %, 10 % (green: the law holds).")
