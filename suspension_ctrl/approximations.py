@@ -27,7 +27,9 @@ reaches the bump.
   i.e. ``w^2 hb``;
 * ``"damped"``: peak ``(r^2/2)(1 - min q2)``; it falls from ``r^2`` at ``zeta = 0`` to
   the input's own ``r^2/2`` as ``zeta`` grows, so damping does matter for long bumps;
-* ``"damped-next"``: with the ``r^4`` term at the same time.
+* ``"damped-next"``: with the ``r^4`` term at the same time; it improves on
+  ``"damped"`` for ``zeta >= 0.1`` but not at ``zeta = 0``, where the undamped peak
+  comes later in the bump than the series' region of validity.
 
 Where each law holds, measured against the exact peaks over ``r`` in [0.01, 1000] and
 ``zeta`` in [0, 1.5] (:func:`validity_map`, :func:`validity_threshold`; the report
@@ -78,18 +80,19 @@ def _inputs(ratio: object, zeta: object) -> tuple[np.ndarray, np.ndarray]:
 
 
 def short_bump_acceleration(
-    tau: np.ndarray, ratio: float, zeta: float, order: int = 0
+    ratio: float, zeta: float, tau: np.ndarray, order: int = 0
 ) -> np.ndarray:
     """Short-bump approximation of ``x''/(wn^2 hb)`` during the bump.
 
     Parameters
     ----------
-    tau : array_like
-        Times ``t/tp`` in [0, 1].
     ratio : float
         ``r = w/wn`` [-], > 0.
     zeta : float
         Damping ratio [-], >= 0.
+    tau : array_like
+        Times ``t/tp`` in [0, 1] (the argument order of
+        :func:`suspension_ctrl.exact.normalised_response`).
     order : int
         Lowest power of ``r`` kept: ``1`` keeps ``zeta r sin(2 pi tau)`` (eq. 3.8),
         ``0`` adds the constant-order term (eq. 3.3), ``-1`` adds the ``1/r`` term.
@@ -102,6 +105,8 @@ def short_bump_acceleration(
     r = v.positive_scalar("ratio", ratio)
     z = v.nonnegative_scalar("zeta", zeta)
     tau = v.as_float_array("tau", tau)
+    if np.any((tau < 0) | (tau > 1)):
+        raise ParameterError("`tau`: the short-bump series holds during the bump, 0 <= tau <= 1")
     if order not in (1, 0, -1):
         raise ParameterError(f"`order`: must be 1, 0 or -1, got {order!r}")
     a1, a0, am1, *_ = _ak.short_bump_acceleration(tau, z)
@@ -182,7 +187,9 @@ def _free_minimum(
     q0, v0, zeta = (np.asarray(a, float) for a in np.broadcast_arrays(q0, v0, zeta))
     th = exact._free_first_extremum(q0, v0, zeta)
     osc = zeta < 1
-    at_start = (v0 == 0) & (th < 1e-12)
+    # a start that is itself stationary (v0 = 0, or so small that the first extremum
+    # rounds to theta = 0, where q = q0 is the maximum): the minimum is the next one
+    at_start = th < 1e-12
     wd = np.sqrt(np.where(osc, 1 - zeta**2, 1.0))
     th = np.where(at_start & osc, th + np.pi / wd, th)
     th = np.where(at_start & ~osc, np.inf, th)
@@ -227,6 +234,18 @@ def long_bump_peak_acceleration(
         f4 = -(th**2) / 4 + 0.5 * (1.0 - q4)
         out = out + r.ravel() ** 4 * f4
     return out.reshape(r.shape)
+
+
+def long_bump_coefficient(zeta: float | np.ndarray) -> np.ndarray:
+    """``lim peak x''/(w^2 hb)`` as ``r -> 0``: ``(1 - min q2)/2``, from 1 (undamped) to 1/2.
+
+    The long-bump peak acceleration is this times ``r^2`` (over ``wn^2 hb``), i.e. this
+    times ``w^2 hb``.
+    """
+    z = np.atleast_1d(v.nonnegative("zeta", zeta)).astype(float)
+    _, q2 = _free_minimum(np.ones_like(z), -2.0 * z, z)
+    out = 0.5 * (1.0 - q2)
+    return out if np.ndim(zeta) else float(out[0])
 
 
 def short_bump_peak_displacement(
@@ -362,6 +381,12 @@ def validity_threshold(
         One ratio per column; ``nan`` where the law is never within tolerance at the
         grid's end.
     """
+    error = np.asarray(error, float)
+    ratio = np.asarray(ratio, float)
+    if error.ndim != 2 or ratio.ndim != 1 or error.shape[0] != ratio.size:
+        raise ParameterError(
+            f"`error`, `ratio`: need shapes (n, m) and (n,), got {error.shape} and {ratio.shape}"
+        )
     ok = np.abs(error) <= tolerance
     if side == "below":
         ok, ratio = ok[::-1], ratio[::-1]

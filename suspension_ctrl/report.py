@@ -427,7 +427,7 @@ def section_approximations(rep: Report) -> None:
         for i, z in enumerate((0.1, 0.3, 0.6, 0.9)):
             ex = exact.normalised_response(r, z, tau)["x_dd"]
             ax.plot(tau, ex, color=f"C{i}", label=rf"exact, $\zeta$ = {z}")
-            ax.plot(tau, ap.short_bump_acceleration(tau, r, z, order=0), "--", color=f"C{i}")
+            ax.plot(tau, ap.short_bump_acceleration(r, z, tau, order=0), "--", color=f"C{i}")
         ax.plot([], [], "k--", label="two-term law (eq. 3.3)")
         ax.set_xlabel(r"time $t/t_p$")
         ax.set_ylabel(r"acceleration $\ddot x/(\omega_n^2 h_b)$")

@@ -71,7 +71,9 @@ def test_regime_and_output_names(sdof):
 
 def test_generated_files_are_up_to_date(emit, repo_root):
     files = emit.generated_files()
-    assert sorted(files) == ["sdof_expressions.py", "sdof_kernels.py"]
+    assert sorted(files) == [
+        "approx_expressions.py", "approx_kernels.py", "sdof_expressions.py", "sdof_kernels.py"
+    ]
     folder = repo_root / "suspension_ctrl" / "_generated"
     for name, text in files.items():
         path = folder / name

@@ -1,0 +1,400 @@
+"""The two-degree-of-freedom quarter car over a versed-sine bump.
+
+Sprung mass ``ms`` [kg] on a suspension spring ``ks`` [N/m] and damper ``cs`` [N s/m]
+above an unsprung mass ``mu`` [kg] on a tyre spring ``kt`` [N/m] in point contact with
+the road ``y``::
+
+    ms xs'' = -ks (xs - xu) - cs (xs' - xu')
+    mu xu'' =  ks (xs - xu) + cs (xs' - xu') + kt (y - xu)
+
+Normalisation as in the reference study: the bounce frequency of the springs in series
+``wn1**2 = ks kt / ((ks + kt) ms)`` (eq. 3.19), ``r = w / wn1``, accelerations over
+``wn1**2 hb``, displacements over ``hb``, tyre force over ``kt hb``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from suspension_ctrl import _validate as v
+from suspension_ctrl import linear
+from suspension_ctrl.errors import ParameterError
+from suspension_ctrl.inputs import VersedSineBump
+
+if TYPE_CHECKING:
+    import control
+    import xarray as xr
+
+G = 9.80665  # standard gravity [m/s^2]
+
+QC_STATES = ("xs", "xs_dot", "xu", "xu_dot")
+QC_OUTPUTS = (
+    "xs", "xs_dot", "xs_ddot", "xu", "xu_dot", "xu_ddot",
+    "suspension_travel", "tyre_deflection", "tyre_force",
+)
+#: Outputs whose peaks the spectra report, with their names there.
+SPECTRUM_OUTPUTS = {
+    "acceleration": "xs_ddot",
+    "unsprung_acceleration": "xu_ddot",
+    "relative_displacement": "suspension_travel",
+    "displacement": "xs",
+    "tyre_force": "tyre_force",
+}
+
+
+@dataclass(frozen=True)
+class QuarterCar:
+    """Quarter-car parameters in SI units; build with :meth:`from_ratios` or directly.
+
+    Parameters
+    ----------
+    sprung_mass : float
+        ``ms`` [kg], > 0.
+    unsprung_mass : float
+        ``mu`` [kg], > 0.
+    suspension_stiffness : float
+        ``ks`` [N/m], > 0.
+    suspension_damping : float
+        ``cs`` [N s/m], >= 0.
+    tyre_stiffness : float
+        ``kt`` [N/m], > 0.
+    """
+
+    sprung_mass: float
+    unsprung_mass: float
+    suspension_stiffness: float
+    suspension_damping: float
+    tyre_stiffness: float
+
+    def __post_init__(self) -> None:
+        for name in ("sprung_mass", "unsprung_mass", "suspension_stiffness", "tyre_stiffness"):
+            object.__setattr__(self, name, v.positive_scalar(name, getattr(self, name)))
+        object.__setattr__(
+            self, "suspension_damping",
+            v.nonnegative_scalar("suspension_damping", self.suspension_damping),
+        )
+
+    @classmethod
+    def from_ratios(
+        cls,
+        *,
+        zeta: float,
+        mass_ratio: float = 0.1,
+        stiffness_ratio: float = 10.0,
+        bounce_frequency: float = 1.0,
+        sprung_mass: float = 1.0,
+    ) -> QuarterCar:
+        """Build from ``mu/ms``, ``kt/ks``, ``zeta_s = cs / (2 sqrt(ms ks))`` and ``fn1``.
+
+        Parameters
+        ----------
+        zeta : float
+            Suspension damping ratio ``cs / (2 sqrt(ms ks))`` [-] (eq. 3.20), >= 0.
+        mass_ratio : float
+            ``mu / ms`` [-], > 0.
+        stiffness_ratio : float
+            ``kt / ks`` [-], > 0.
+        bounce_frequency : float
+            ``fn1 = wn1 / (2 pi)`` [Hz] with ``wn1**2 = ks kt / ((ks + kt) ms)``, > 0.
+        sprung_mass : float
+            ``ms`` [kg], > 0.
+        """
+        mr = v.positive_scalar("mass_ratio", mass_ratio)
+        kr = v.positive_scalar("stiffness_ratio", stiffness_ratio)
+        z = v.nonnegative_scalar("zeta", zeta)
+        wn1 = 2 * math.pi * v.positive_scalar("bounce_frequency", bounce_frequency)
+        ms = v.positive_scalar("sprung_mass", sprung_mass)
+        ks = wn1**2 * ms * (1 + kr) / kr
+        return cls(ms, mr * ms, ks, 2 * z * math.sqrt(ms * ks), kr * ks)
+
+    # reference estimates --------------------------------------------------------
+    @property
+    def bounce_wn(self) -> float:
+        """Bounce estimate ``wn1 = sqrt(ks kt / ((ks + kt) ms))`` [rad/s] (eq. 3.19)."""
+        ks, kt = self.suspension_stiffness, self.tyre_stiffness
+        return math.sqrt(ks * kt / ((ks + kt) * self.sprung_mass))
+
+    @property
+    def bounce_zeta(self) -> float:
+        """Bounce damping estimate ``cs / (2 sqrt(ms ks))`` [-] (eq. 3.20)."""
+        return self.suspension_damping / (
+            2 * math.sqrt(self.sprung_mass * self.suspension_stiffness)
+        )
+
+    @property
+    def wheel_hop_wn(self) -> float:
+        """Wheel-hop estimate, body fixed: ``sqrt((ks + kt) / mu)`` [rad/s] (eq. 3.21)."""
+        return math.sqrt((self.suspension_stiffness + self.tyre_stiffness) / self.unsprung_mass)
+
+    @property
+    def wheel_hop_zeta(self) -> float:
+        """Wheel-hop damping estimate ``cs / (2 sqrt(mu (ks + kt)))`` [-] (eq. 3.22)."""
+        return self.suspension_damping / (
+            2 * math.sqrt(self.unsprung_mass * (self.suspension_stiffness + self.tyre_stiffness))
+        )
+
+    # models ---------------------------------------------------------------------
+    def matrices(self, normalised: bool = False) -> tuple[np.ndarray, ...]:
+        """State-space ``(A, B, C, D)``: states ``QC_STATES``, input ``y``, ``QC_OUTPUTS``.
+
+        With ``normalised`` the time unit is ``1/wn1`` and forces are over ``kt hb``
+        per unit ``hb`` (so the tyre force output equals ``y - xu``); otherwise SI.
+        """
+        if normalised:
+            # the same car with ms = 1 and wn1 = 1: its SI matrices are the normalised
+            # ones (time in 1/wn1); the tyre force is then divided by kt
+            ms, w = self.sprung_mass, self.bounce_wn
+            unit = QuarterCar(
+                1.0, self.unsprung_mass / ms, self.suspension_stiffness / (ms * w**2),
+                self.suspension_damping / (ms * w), self.tyre_stiffness / (ms * w**2),
+            )
+            a, b, c, d = unit.matrices()
+            c[-1] /= unit.tyre_stiffness
+            d[-1] /= unit.tyre_stiffness
+            return a, b, c, d
+        ms, mu = self.sprung_mass, self.unsprung_mass
+        ks, cs, kt = self.suspension_stiffness, self.suspension_damping, self.tyre_stiffness
+        a = np.array(
+            [
+                [0, 1, 0, 0],
+                [-ks / ms, -cs / ms, ks / ms, cs / ms],
+                [0, 0, 0, 1],
+                [ks / mu, cs / mu, -(ks + kt) / mu, -cs / mu],
+            ],
+            dtype=float,
+        )
+        b = np.array([[0.0], [0.0], [0.0], [kt / mu]])
+        c = np.array(
+            [
+                [1, 0, 0, 0],
+                [0, 1, 0, 0],
+                a[1],
+                [0, 0, 1, 0],
+                [0, 0, 0, 1],
+                a[3],
+                [1, 0, -1, 0],
+                [0, 0, 1, 0],
+                [0, 0, -kt, 0],
+            ],
+            dtype=float,
+        )
+        d = np.array([[0], [0], [0], [0], [0], [kt / mu], [0], [-1], [kt]], dtype=float)
+        return a, b, c, d
+
+    def statespace(self) -> control.StateSpace:
+        """``control.StateSpace`` (SI) with named states, input ``y`` and outputs.
+
+        Outputs: ``xs``, ``xs_dot``, ``xs_ddot``, ``xu``, ``xu_dot``, ``xu_ddot`` [m,
+        m/s, m/s^2], ``suspension_travel`` = ``xs - xu`` [m], ``tyre_deflection`` =
+        ``xu - y`` [m], ``tyre_force`` = ``kt (y - xu)`` [N] (dynamic, compression
+        positive).
+        """
+        import control
+
+        a, b, c, d = self.matrices()
+        return control.ss(a, b, c, d, states=list(QC_STATES), inputs=["y"],
+                          outputs=list(QC_OUTPUTS), name="quarter_car")
+
+    def modes(self) -> dict[str, dict[str, float]]:
+        """Exact modes beside the reference's estimates (eq. 3.19-3.22).
+
+        Returns
+        -------
+        dict
+            ``bounce`` and ``wheel_hop``: ``wn`` [rad/s] (undamped natural frequency
+            ``|lambda|``), ``fn`` [Hz], ``zeta`` (``-Re(lambda)/|lambda|``), the
+            estimates ``wn_estimate``, ``zeta_estimate`` and their relative errors.
+        """
+        a = self.matrices()[0]
+        lam = np.linalg.eigvals(a)
+        lam = lam[np.argsort(np.abs(lam))]
+        out = {}
+        est = {"bounce": (self.bounce_wn, self.bounce_zeta),
+               "wheel_hop": (self.wheel_hop_wn, self.wheel_hop_zeta)}
+        for name, pair in (("bounce", lam[:2]), ("wheel_hop", lam[2:])):
+            wn = float(np.abs(pair).mean())
+            zeta = float(np.mean(-pair.real / np.abs(pair)))
+            wn_e, z_e = est[name]
+            out[name] = {
+                "wn": wn, "fn": wn / (2 * math.pi), "zeta": zeta,
+                "wn_estimate": wn_e, "zeta_estimate": z_e,
+                "wn_error": wn_e / wn - 1, "zeta_error": (z_e / zeta - 1) if zeta else 0.0,
+            }
+        return out
+
+    def tyre_contact(self, bump: VersedSineBump, speed: float | Sequence[float]) -> xr.Dataset:
+        """Least tyre contact force over the run and whether the tyre leaves the road.
+
+        Contact force = static load ``(ms + mu) g`` + dynamic ``kt (y - xu)`` [N].
+
+        Parameters
+        ----------
+        bump : VersedSineBump
+            The bump [m].
+        speed : array_like
+            Speeds [m/s], > 0.
+
+        Returns
+        -------
+        xarray.Dataset
+            ``min_contact_force`` [N], its time [s] and ``lift_off`` (bool) against
+            ``speed``.
+        """
+        import xarray as xr
+
+        speeds = np.atleast_1d(v.positive("speed", speed))
+        r = bump.frequency(speeds) / self.bounce_wn
+        ext = _extremes(self, r, "tyre_force")
+        static = (self.sprung_mass + self.unsprung_mass) * G
+        fmin = static + self.tyre_stiffness * bump.height * np.minimum(
+            ext.primary_min, ext.residual_min
+        )
+        tmin = np.where(ext.primary_min <= ext.residual_min, ext.primary_min_time,
+                        ext.residual_min_time) / self.bounce_wn
+        return xr.Dataset(
+            {
+                "min_contact_force": ("speed", fmin, {"units": "N"}),
+                "min_contact_force_time": ("speed", tmin, {"units": "s"}),
+                "lift_off": ("speed", fmin < 0),
+            },
+            coords={"speed": ("speed", speeds, {"units": "m/s"}), "ratio": ("speed", r)},
+            attrs={"static_load": static},
+        )
+
+    def lift_off_speed(
+        self, bump: VersedSineBump, max_speed: float = 60.0, min_speed: float = 0.1
+    ) -> float:
+        """Lowest speed [m/s] in ``[min_speed, max_speed]`` at which the tyre leaves the road.
+
+        Found by scanning 400 log-spaced speeds for the first sign change of the least
+        contact force, then :func:`scipy.optimize.brentq`. ``nan`` if it never does.
+        """
+        from scipy.optimize import brentq
+
+        lo = v.positive_scalar("min_speed", min_speed)
+        hi = v.positive_scalar("max_speed", max_speed)
+        if hi <= lo:
+            raise ParameterError(f"`max_speed`: must exceed min_speed={lo:g}, got {hi:g}")
+        speeds = np.geomspace(lo, hi, 400)
+        f = self.tyre_contact(bump, speeds)["min_contact_force"].values
+        neg = np.flatnonzero(f < 0)
+        if neg.size == 0:
+            return float("nan")
+        i = int(neg[0])
+        if i == 0:
+            return float(lo)
+
+        def g(s: float) -> float:
+            return float(self.tyre_contact(bump, [s])["min_contact_force"].values[0])
+
+        return float(brentq(g, speeds[i - 1], speeds[i], xtol=1e-10, rtol=1e-12))
+
+
+def _extremes(car: QuarterCar, ratio: np.ndarray, output: str) -> linear.OutputExtremes:
+    a, b, c, d = car.matrices(normalised=True)
+    p = ratio.size
+    m = linear.modal_response(
+        np.broadcast_to(a, (p, *a.shape)), np.broadcast_to(b, (p, *b.shape)),
+        np.broadcast_to(c, (p, *c.shape)), np.broadcast_to(d, (p, *d.shape)), ratio,
+    )
+    return linear.output_extremes(m, QC_OUTPUTS.index(output))
+
+
+def normalised_matrices(
+    zeta: np.ndarray, mass_ratio: float, stiffness_ratio: float
+) -> tuple[np.ndarray, ...]:
+    """Normalised ``(A, B, C, D)`` stacked over ``zeta`` (``ms = 1``, ``wn1 = 1``)."""
+    out = [QuarterCar.from_ratios(zeta=float(z), mass_ratio=mass_ratio,
+                                  stiffness_ratio=stiffness_ratio).matrices(normalised=True)
+           for z in np.atleast_1d(zeta)]
+    return tuple(np.stack(x) for x in zip(*out, strict=True))
+
+
+def quarter_car_spectrum(
+    ratio: Sequence[float] | np.ndarray,
+    zeta: Sequence[float] | np.ndarray,
+    mass_ratio: float = 0.1,
+    stiffness_ratio: float = 10.0,
+):
+    """Exact normalised shock response spectrum of the quarter car.
+
+    Parameters
+    ----------
+    ratio : array_like
+        ``r = w / wn1`` [-], each > 0 (1-D), with ``wn1`` the springs-in-series bounce
+        frequency (eq. 3.19).
+    zeta : array_like
+        Suspension damping ratios ``cs / (2 sqrt(ms ks))`` [-], each >= 0 (1-D).
+    mass_ratio : float
+        ``mu / ms`` [-].
+    stiffness_ratio : float
+        ``kt / ks`` [-].
+
+    Returns
+    -------
+    ShockSpectrum
+        Dimensions ``ratio``, ``zeta``; for ``acceleration`` (sprung, over ``wn1**2
+        hb``), ``unsprung_acceleration``, ``relative_displacement`` (suspension travel,
+        over ``hb``), ``displacement`` (sprung) and ``tyre_force`` (dynamic, over ``kt
+        hb``): ``peak_q``, ``primary_q``, ``residual_q`` and their times (over ``tp``);
+        also ``min_tyre_force`` (most negative dynamic tyre force, over ``kt hb``).
+    """
+    import xarray as xr
+
+    from suspension_ctrl.spectra import ShockSpectrum
+
+    r = np.atleast_1d(v.positive("ratio", ratio)).astype(float)
+    z = np.atleast_1d(v.nonnegative("zeta", zeta)).astype(float)
+    if r.ndim != 1 or z.ndim != 1:
+        raise ParameterError("`ratio`, `zeta`: must be scalars or 1-D arrays")
+    mr = v.positive_scalar("mass_ratio", mass_ratio)
+    kr = v.positive_scalar("stiffness_ratio", stiffness_ratio)
+    a, b, c, d = normalised_matrices(z, mr, kr)
+    rr, iz = np.meshgrid(r, np.arange(z.size), indexing="ij")
+    rf, izf = rr.ravel(), iz.ravel()
+    m = linear.modal_response(a[izf], b[izf], c[izf], d[izf], rf)
+    shape = rr.shape
+    data = {}
+    to_tau = rf / linear.TWO_PI
+    units = {"acceleration": "xs''/(wn1^2 hb)", "unsprung_acceleration": "xu''/(wn1^2 hb)",
+             "relative_displacement": "(xs - xu)/hb", "displacement": "xs/hb",
+             "tyre_force": "kt (y - xu)/(kt hb)"}
+    dims = ("ratio", "zeta")
+    for name, out in SPECTRUM_OUTPUTS.items():
+        ext = linear.output_extremes(m, QC_OUTPUTS.index(out))
+        at = {"units": units[name]}
+        data[f"peak_{name}"] = (dims, ext.peak.reshape(shape), {**at, "long_name": f"peak {name}"})
+        data[f"primary_{name}"] = (dims, ext.primary.reshape(shape), at)
+        data[f"residual_{name}"] = (dims, ext.residual.reshape(shape), at)
+        for key, t in (("peak_time", ext.peak_time), ("primary_time", None),
+                       ("residual_time", None)):
+            if t is None:
+                which = key.split("_")[0]
+                mx = getattr(ext, f"{which}_max")
+                mn = getattr(ext, f"{which}_min")
+                t = np.where(np.abs(mx) >= np.abs(mn), getattr(ext, f"{which}_max_time"),
+                             getattr(ext, f"{which}_min_time"))
+            data[f"{key}_{name}"] = (dims, (t * to_tau).reshape(shape), {"units": "t/tp"})
+        if name == "tyre_force":
+            data["min_tyre_force"] = (
+                dims, np.minimum(ext.primary_min, ext.residual_min).reshape(shape),
+                {"units": units[name]},
+            )
+    ds = xr.Dataset(
+        data,
+        coords={
+            "ratio": ("ratio", r, {"long_name": "w/wn1"}),
+            "zeta": ("zeta", z, {"long_name": "suspension damping ratio"}),
+            "period_ratio": ("ratio", 1.0 / r, {"long_name": "tp/tn1"}),
+        },
+        attrs={"model": "quarter-car", "damper": "linear", "method": "exact",
+               "mass_ratio": mr, "stiffness_ratio": kr,
+               "main": ["acceleration", "unsprung_acceleration", "displacement",
+                        "relative_displacement"]},
+    )
+    return ShockSpectrum(ds, model="quarter-car")
