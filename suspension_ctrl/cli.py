@@ -13,6 +13,14 @@ prints one row per grid point with the keys ``model``, ``damper``, ``method``,
 :mod:`suspension_ctrl.approximations` (without the primary/residual split);
 ``--method rk4-thesis`` reads the peaks off fixed-step RK4 samples.
 
+``suspension-ctrl spectrum --model quarter-car --ratio LIST --zeta LIST
+--mass-ratio M --stiffness-ratio K`` (defaults 0.1 and 10): rows add
+``peak_unsprung_acceleration``, ``mass_ratio``, ``stiffness_ratio`` and
+``min_tyre_force`` (most negative dynamic tyre force over ``kt hb``); accelerations are
+over ``wn1^2 hb`` with ``wn1^2 = ks kt / ((ks + kt) ms)``, ``ratio`` is ``w / wn1``,
+``peak_relative_displacement`` is the suspension travel and ``peak_displacement`` the
+sprung mass's.
+
 ``suspension-ctrl peaks --mass M --stiffness K --damping C --height H --length L
 --speed LIST`` prints physical peaks (SI units) at each speed.
 
@@ -91,7 +99,12 @@ def _build_parser() -> _Parser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     sp = sub.add_parser("spectrum", help="normalised shock response spectrum")
-    sp.add_argument("--model", default="sdof", choices=["sdof"], help="suspension model")
+    sp.add_argument("--model", default="sdof", choices=["sdof", "quarter-car"],
+                    help="suspension model")
+    sp.add_argument("--mass-ratio", type=float, default=None,
+                    help="quarter car: unsprung over sprung mass mu/ms (default 0.1)")
+    sp.add_argument("--stiffness-ratio", type=float, default=None,
+                    help="quarter car: tyre over suspension stiffness kt/ks (default 10)")
     sp.add_argument("--damper", default="linear", choices=["linear"], help="damper law")
     sp.add_argument("--ratio", required=True, help="frequency ratios w/wn: a,b,c or start:stop:n")
     sp.add_argument("--zeta", required=True, help="damping ratios: a,b,c or start:stop:n")
@@ -125,6 +138,21 @@ def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
         )
     _check("--ratio", ratio, lambda a: a > 0, "> 0")
     _check("--zeta", zeta, lambda a: a >= 0, ">= 0")
+    if args.model == "quarter-car":
+        if args.method != "exact":
+            raise ParameterError(
+                f"`--method`: the quarter car has only the exact method, got {args.method}"
+            )
+        from suspension_ctrl.quarter_car import quarter_car_spectrum
+
+        m = 0.1 if args.mass_ratio is None else args.mass_ratio
+        k = 10.0 if args.stiffness_ratio is None else args.stiffness_ratio
+        _check("--mass-ratio", np.array([m]), lambda a: a > 0, "> 0")
+        _check("--stiffness-ratio", np.array([k]), lambda a: a > 0, "> 0")
+        return quarter_car_spectrum(ratio, zeta, mass_ratio=m, stiffness_ratio=k).records()
+    for opt in ("--mass-ratio", "--stiffness-ratio"):
+        if getattr(args, opt[2:].replace("-", "_")) is not None:
+            raise ParameterError(f"`{opt}`: applies only to --model quarter-car")
     if args.method == "exact":
         from suspension_ctrl.spectra import shock_spectrum
 

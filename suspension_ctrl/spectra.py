@@ -94,9 +94,16 @@ class ShockSpectrum:
                     "zeta": float(z),
                     "alpha": None,
                 }
-                for q in ("acceleration", "displacement", "relative_displacement"):
+                main = ds.attrs.get("main", ["acceleration", "displacement",
+                                             "relative_displacement"])
+                for key, val in ds.attrs.items():
+                    if key in ("mass_ratio", "stiffness_ratio"):
+                        row[key] = float(val)
+                for q in main:
                     row[f"peak_{q}"] = float(pt[f"peak_{q}"])
-                for q in ("acceleration", "displacement", "relative_displacement"):
+                if "min_tyre_force" in ds:
+                    row["min_tyre_force"] = float(pt["min_tyre_force"])
+                for q in main:
                     for part in ("primary", "residual"):
                         if f"{part}_{q}" in ds:
                             row[f"{part}_{q}"] = float(pt[f"{part}_{q}"])
