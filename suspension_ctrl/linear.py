@@ -164,18 +164,32 @@ def _fold_conjugates(m: ModalBumpResponse) -> ModalBumpResponse:
     return ModalBumpResponse(m.ratio, lam_k, m.q0, m.forced, during, after)
 
 
+def _point_arrays(m: ModalBumpResponse, p: np.ndarray, t: np.ndarray, amps: np.ndarray):
+    """Eigenvalues and amplitudes at points ``p``, shaped to broadcast against ``t``.
+
+    ``p`` has the shape of ``t`` or one axis less (one point per row of ``t``).
+    """
+    lam, amp = m.lam[p], amps[p]
+    if t.ndim == p.ndim + 1:
+        lam, amp = lam[..., None, :], amp[..., None, :]
+    return lam, amp
+
+
 def _during(
     m: ModalBumpResponse, j: int, p: np.ndarray, theta: np.ndarray, ks: tuple[int, ...]
 ) -> list[np.ndarray]:
     """Derivatives ``ks`` of output ``j`` during the bump at points ``p``, times ``theta``."""
     iw = 1j * m.ratio[p]
-    e_in = m.forced[p, j] * np.exp(iw * theta)
-    lam = m.lam[p]
-    e_mod = m.during[p, j] * np.exp(lam * theta[..., None])
+    forced, q0 = m.forced[p, j], m.q0[p, j]
+    if theta.ndim == p.ndim + 1:
+        iw, forced, q0 = iw[..., None], forced[..., None], q0[..., None]
+    e_in = forced * np.exp(iw * theta)
+    lam, amp = _point_arrays(m, p, theta, m.during[:, j, :])
+    e_mod = amp * np.exp(lam * theta[..., None])
     out = []
     for k in ks:
         val = (e_in * iw**k).real + (e_mod * lam**k).sum(axis=-1).real
-        out.append(val + m.q0[p, j] if k == 0 else val)
+        out.append(val + q0 if k == 0 else val)
     return out
 
 
@@ -183,8 +197,8 @@ def _after(
     m: ModalBumpResponse, j: int, p: np.ndarray, t: np.ndarray, ks: tuple[int, ...]
 ) -> list[np.ndarray]:
     """Derivatives ``ks`` of output ``j`` at time ``t`` after the bump's end."""
-    lam = m.lam[p]
-    e_mod = m.after[p, j] * np.exp(lam * t[..., None])
+    lam, amp = _point_arrays(m, p, t, m.after[:, j, :])
+    e_mod = amp * np.exp(lam * t[..., None])
     return [(e_mod * lam**k).sum(axis=-1).real for k in ks]
 
 
@@ -242,8 +256,7 @@ def _extremes(f, lo: np.ndarray, hi: np.ndarray, samples: np.ndarray) -> tuple[n
         idx = np.flatnonzero(sizes == size)
         frac = np.linspace(0.0, 1.0, size + 1)
         t = lo[idx, None] + (hi - lo)[idx, None] * frac[None, :]
-        pp = np.broadcast_to(idx[:, None], t.shape)
-        val, der = f(pp, t, (0, 1))
+        val, der = f(idx, t, (0, 1))
         sc = der[:, :-1] * der[:, 1:] < 0
         pb, jb = np.nonzero(sc)
         br.append((idx[pb], t[pb, jb], t[pb, jb + 1], der[pb, jb], der[pb, jb + 1]))
@@ -330,57 +343,147 @@ class OutputExtremes:
         return np.take_along_axis(times, np.argmax(cands, axis=0)[None], axis=0)[0]
 
 
+def _update(best_v, best_t, cand_v, cand_t, larger: bool) -> None:
+    """In place: keep the larger (or smaller) of the current and the candidate values."""
+    better = cand_v > best_v if larger else cand_v < best_v
+    best_v[better] = cand_v[better]
+    best_t[better] = cand_t[better]
+
+
+#: Transients below this fraction of an output's scale are dropped (below rounding).
+_NEGLIGIBLE = 1e-17
+
+
 def output_extremes(m: ModalBumpResponse, j: int) -> OutputExtremes:
-    """Exact extremes of output ``j`` during and after the bump, for every point."""
+    """Exact extremes of output ``j`` during and after the bump, for every point.
+
+    During the bump, once the free modes have decayed below ``1e-17`` of the output's
+    scale the response is the steady sinusoid ``q0 + Re(F exp(i r theta))``, whose
+    extremes are known; the grid and Newton search covers only the transient before.
+    After the bump, once every mode but the slowest has decayed likewise, the response
+    is one damped mode whose first extremum is known in closed form.
+    """
     n = m.ratio.size
+    pts = np.arange(n)
     end = m.end
-    wmax = np.maximum(m.ratio, np.abs(m.lam).max(axis=1))
-    prim = _extremes(
-        lambda p, t, k: _during(m, j, p, t, k),
-        np.zeros(n), end, _SAMPLES_PER_PERIOD * end * wmax / TWO_PI,
-    )
-    # after the bump: search until the modal envelope cannot reach the values found
+    lam = m.lam
+    sigma = -lam.real
+    wfast = np.maximum(m.ratio, np.abs(lam).max(axis=1))
+
+    def during(p, t, ks):
+        return _during(m, j, p, t, ks)
+
+    def after(p, t, ks):
+        return _after(m, j, p, t, ks)
+
+    # ---- during the bump
+    amp_d = np.abs(m.during[:, j, :])
+    scale = np.abs(m.q0[:, j]) + np.abs(m.forced[:, j]) + amp_d.sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_k = np.log(amp_d / (_NEGLIGIBLE * np.maximum(scale, 1e-300))[:, None]) / sigma
+    t_k = np.where(amp_d <= _NEGLIGIBLE * scale[:, None], 0.0, t_k)
+    t_k = np.where((sigma <= 0) & (amp_d > _NEGLIGIBLE * scale[:, None]), np.inf, t_k)
+    t_k = np.minimum(np.nan_to_num(t_k, nan=np.inf), end[:, None])
+    settle = t_k.max(axis=1)
+    # piecewise grid: between successive settling times only the modes not yet
+    # settled (and the input) set the sampling density
+    bounds = np.concatenate([np.zeros((n, 1)), np.sort(t_k, axis=1)], axis=1)
+    speed = np.abs(lam)
+    pmax, tpmax = np.full(n, -np.inf), np.zeros(n)
+    pmin, tpmin = np.full(n, np.inf), np.zeros(n)
+    for seg in range(bounds.shape[1] - 1):
+        lo, hi = bounds[:, seg], bounds[:, seg + 1]
+        todo = pts[hi > lo]
+        if todo.size == 0:
+            continue
+        alive = t_k[todo] > lo[todo, None]
+        w_seg = np.maximum(m.ratio[todo], np.where(alive, speed[todo], 0.0).max(axis=1))
+
+        def during_sub(p, t, ks, todo=todo):
+            return during(todo[p], t, ks)
+
+        vmax, t1, vmin, t2 = _extremes(
+            during_sub, lo[todo], hi[todo],
+            _SAMPLES_PER_PERIOD * (hi - lo)[todo] * w_seg / TWO_PI + 1,
+        )
+        for arr_v, arr_t, cv, ct, larger in ((pmax, tpmax, vmax, t1, True),
+                                              (pmin, tpmin, vmin, t2, False)):
+            sub_v, sub_t = arr_v[todo], arr_t[todo]
+            _update(sub_v, sub_t, cv, ct, larger)
+            arr_v[todo], arr_t[todo] = sub_v, sub_t
+    (v0,) = during(pts, np.zeros(n), (0,))
+    _update(pmax, tpmax, v0, np.zeros(n), True)
+    _update(pmin, tpmin, v0, np.zeros(n), False)
+    split = settle < end
+    if split.any():
+        sp_ = pts[split]
+        r = m.ratio[split]
+        phi = np.angle(m.forced[split, j])
+        k0 = np.ceil((r * settle[split] + phi) / np.pi)
+        cands = [end[split]]
+        for dk in (0.0, 1.0):
+            th = (np.pi * (k0 + dk) - phi) / r
+            cands.append(np.where(th <= end[split], th, end[split]))
+        for th in cands:
+            (val,) = during(sp_, th, (0,))
+            sub_v, sub_t = pmax[split], tpmax[split]
+            _update(sub_v, sub_t, val, th, True)
+            pmax[split], tpmax[split] = sub_v, sub_t
+            sub_v, sub_t = pmin[split], tpmin[split]
+            _update(sub_v, sub_t, val, th, False)
+            pmin[split], tpmin[split] = sub_v, sub_t
+
+    # ---- after the bump
     amp = np.abs(m.after[:, j, :])
-    sigma = -m.lam.real
-    live = amp > 1e-300
-    undamped = live & (sigma <= 1e-12 * np.abs(m.lam).max(axis=1, keepdims=True))
+    total = amp.sum(axis=1)
+    live = amp > _NEGLIGIBLE * np.maximum(total, 1e-300)[:, None]
+    undamped = live & (sigma <= 1e-12 * np.abs(lam).max(axis=1, keepdims=True))
     any_undamped = undamped.any(axis=1)
     if np.any(any_undamped & (live & ~undamped).any(axis=1)):
         raise SimulationError("after the bump some modes decay and others do not")
-    (q_end,) = _after(m, j, np.arange(n), np.zeros(n), (0,))
-    slow = np.where(live & ~undamped, sigma, np.inf).min(axis=1)
-    slow = np.where(np.isfinite(slow), slow, 1.0)
-    total = amp.sum(axis=1)
-    wfast = np.abs(m.lam).max(axis=1)
-    # successive windows of one slowest period (at least), until the envelope of what
-    # is left cannot reach the largest value found
-    step = TWO_PI / np.maximum(np.abs(m.lam).min(axis=1), 1e-3)
-    rmax, rmin = q_end.copy(), q_end.copy()
-    tmax, tmin = np.zeros(n), np.zeros(n)
-    start = np.zeros(n)
-    todo = np.flatnonzero((total > 0) & ~any_undamped)
-    for _ in range(200):
-        if todo.size == 0:
-            break
-        lo, hi = start[todo], start[todo] + step[todo]
-        sub = todo
+    slowest = np.argmin(np.where(live, sigma, np.inf), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_k = np.log(amp / (_NEGLIGIBLE * np.maximum(total, 1e-300))[:, None]) / sigma
+    t_k = np.where(live, t_k, 0.0)
+    t_k[pts, slowest] = 0.0
+    tail = np.where(any_undamped, 0.0, np.nan_to_num(t_k.max(axis=1), posinf=0.0))
+    (q_end,) = after(pts, np.zeros(n), (0,))
+    rmax, tmax, rmin, tmin = q_end.copy(), np.zeros(n), q_end.copy(), np.zeros(n)
+    grid = (tail > 0) & ~any_undamped
+    if grid.any():
+        g = pts[grid]
 
-        def f(p, t, ks, sub=sub):
-            return _after(m, j, sub[p], t, ks)
+        def after_sub(p, t, ks):
+            return after(g[p], t, ks)
 
-        vmax, t1, vmin, t2 = _extremes(f, lo, hi, _SAMPLES_PER_PERIOD * step[todo]
-                                       * wfast[todo] / TWO_PI + 2)
-        up = vmax > rmax[todo]
-        rmax[todo[up]], tmax[todo[up]] = vmax[up], t1[up]
-        dn = vmin < rmin[todo]
-        rmin[todo[dn]], tmin[todo[dn]] = vmin[dn], t2[dn]
-        start[todo] = hi
-        best = np.maximum(np.abs(rmax[todo]), np.abs(rmin[todo]))
-        envelope = (amp[todo] * np.exp(-sigma[todo] * hi[:, None])).sum(axis=1)
-        todo = todo[envelope >= best]
-        step[todo] *= 2.0
-    else:
-        raise SimulationError("the free response after the bump did not decay")
+        vmax, t1, vmin, t2 = _extremes(
+            after_sub, np.zeros(g.size), tail[grid],
+            _SAMPLES_PER_PERIOD * tail[grid] * np.abs(lam[grid]).max(axis=1) / TWO_PI + 1,
+        )
+        for arr_v, arr_t, cv, ct, larger in ((rmax, tmax, vmax, t1, True),
+                                              (rmin, tmin, vmin, t2, False)):
+            sub_v, sub_t = arr_v[grid], arr_t[grid]
+            _update(sub_v, sub_t, cv, ct, larger)
+            arr_v[grid], arr_t[grid] = sub_v, sub_t
+    # the tail: one damped mode, Re(N exp(lambda t)); its stationary points are where
+    # omega t + arg(N lambda) = pi/2 + k pi; the first two after `tail` cover max and min
+    damped = ~any_undamped & (total > 0)
+    if damped.any():
+        d = pts[damped]
+        lam_s = lam[d, slowest[d]]
+        nl = m.after[d, j, slowest[d]] * lam_s
+        om = np.abs(lam_s.imag)
+        osc = om > 0
+        t0 = tail[d]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            first = t0 + np.mod(0.5 * np.pi - np.angle(nl) - om * t0, np.pi) / om
+        for th in (first, first + np.pi / om):
+            th = np.where(osc, th, t0)
+            (val,) = after(d, th, (0,))
+            for arr_v, arr_t, larger in ((rmax, tmax, True), (rmin, tmin, False)):
+                sub_v, sub_t = arr_v[damped], arr_t[damped]
+                _update(sub_v, sub_t, val, th, larger)
+                arr_v[damped], arr_t[damped] = sub_v, sub_t
     if any_undamped.any():
         u = any_undamped
         sup = amp.sum(axis=1)
@@ -388,9 +491,7 @@ def output_extremes(m: ModalBumpResponse, j: int) -> OutputExtremes:
         rmin = np.where(u, -sup, rmin)
         tmax = np.where(u, np.nan, tmax)
         tmin = np.where(u, np.nan, tmin)
-    return OutputExtremes(
-        prim[0], prim[1], prim[2], prim[3], rmax, tmax + end, rmin, tmin + end
-    )
+    return OutputExtremes(pmax, tpmax, pmin, tpmin, rmax, tmax + end, rmin, tmin + end)
 
 
 def response(m: ModalBumpResponse, theta: np.ndarray) -> np.ndarray:

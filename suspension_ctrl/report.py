@@ -615,9 +615,156 @@ def section_approximations(rep: Report) -> None:
     )
 
 
+def _agreement_range(r: np.ndarray, ratio: np.ndarray, tol: float) -> tuple[float, float]:
+    """Widest interval of ``r`` around the best agreement where ``|ratio - 1| <= tol``."""
+    ok = np.abs(ratio - 1.0) <= tol
+    if not ok.any():
+        return float("nan"), float("nan")
+    # the longest run of consecutive True
+    best, start, cur = (0, 0), None, 0
+    for i, flag in enumerate(ok):
+        if flag and start is None:
+            start = i
+        if (not flag or i == ok.size - 1) and start is not None:
+            stop = i if flag else i - 1
+            if stop - start >= best[1] - best[0]:
+                best = (start, stop)
+            start = None
+        cur = i
+    del cur
+    return float(r[best[0]]), float(r[best[1]])
+
+
+def section_quarter_car(rep: Report) -> None:
+    """Section 3.4: the quarter car, its modes, figs 3.11 and 3.14, tyre contact."""
+    from suspension_ctrl import linear
+    from suspension_ctrl.inputs import VersedSineBump
+    from suspension_ctrl.quarter_car import QC_OUTPUTS, QuarterCar, quarter_car_spectrum
+
+    plt = _plt()
+    rep.add("## 6. The quarter car (section 3.4, figures 3.11 and 3.14)\n")
+    rep.add(
+        "Sprung mass on the suspension spring and damper, unsprung mass on the tyre "
+        "spring, point contact. Mass ratio `mu/ms = 0.1`, stiffness ratio `kt/ks = 10`. "
+        "Exact response by modal superposition (`suspension_ctrl.linear`); normalised by "
+        "the springs-in-series bounce frequency `wn1^2 = ks kt / ((ks + kt) ms)` "
+        "(eq. 3.19), `r = w/wn1`."
+    )
+    car = QuarterCar.from_ratios(zeta=0.3, mass_ratio=0.1, stiffness_ratio=10.0,
+                                 bounce_frequency=1.2, sprung_mass=300.0)
+    modes = car.modes()
+    lines = ["| mode | exact f [Hz] | estimate f [Hz] | error | exact zeta | estimate zeta "
+             "| error |", "|---|---|---|---|---|---|---|"]
+    for name, md in modes.items():
+        lines.append(
+            f"| {name} | {md['fn']:.4f} | {md['wn_estimate'] / (2 * math.pi):.4f} | "
+            f"{100 * md['wn_error']:+.2f} % | {md['zeta']:.4f} | {md['zeta_estimate']:.4f} | "
+            f"{100 * md['zeta_error']:+.1f} % |"
+        )
+    rep.add("Modes of a car with ms = 300 kg, fn1 = 1.2 Hz, zeta = 0.3 (estimates: eq. "
+            "3.19-3.22, springs in series for bounce, body fixed for wheel hop):\n")
+    rep.add("\n".join(lines))
+    hop_ratio = modes["wheel_hop"]["wn"] / car.bounce_wn
+
+    # fig 3.11: forces at zeta = 0.3, r = 10
+    r, zeta = 10.0, 0.3
+    a, b, c, d = car.matrices(normalised=True)
+    m = linear.modal_response(a[None], b[None], c[None], d[None], np.array([r]))
+    tau = np.linspace(0, 2.5, 1500)
+    h = linear.response(m, linear.TWO_PI * tau / r)[0]
+    ks_n = car.suspension_stiffness / (car.sprung_mass * car.bounce_wn**2)
+    kt_n = car.tyre_stiffness / (car.sprung_mass * car.bounce_wn**2)
+    mu_n = car.unsprung_mass / car.sprung_mass
+    fig, ax = plt.subplots(figsize=(7.5, 4.4), layout="constrained")
+    body = h[QC_OUTPUTS.index("xs_ddot")]  # force on the sprung mass over ms wn1^2 hb
+    tyre = kt_n * h[QC_OUTPUTS.index("tyre_force")]
+    wheel = mu_n * h[QC_OUTPUTS.index("xu_ddot")]
+    ax.plot(tau, tyre, label="tyre force on the wheel")
+    ax.plot(tau, wheel, label="force accelerating the unsprung mass")
+    ax.plot(tau, body, "k", lw=1.5, label="suspension force on the body")
+    ax.axvline(1.0, color="0.6", ls=":", lw=0.8)
+    ax.set_xlabel(r"time $t/t_p$")
+    ax.set_ylabel(r"force $/(m_s \omega_{n1}^2 h_b)$")
+    ax.set_title(rf"quarter car, $\zeta$ = {zeta}, $\omega/\omega_{{n1}}$ = {r:g}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    rep.figure(fig, "fig3_11_quarter_car_forces",
+               "Forces in the quarter car: most of the tyre force goes into accelerating the "
+               "wheel (two-stage isolation).")
+    del ks_n
+
+    # fig 3.14: QC vs SDOF peak acceleration
+    ratio = np.geomspace(0.3, 100, 300)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), layout="constrained", sharey=True)
+    rows = []
+    for ax, z in zip(axes, (0.2, 0.4), strict=True):
+        qc = quarter_car_spectrum(ratio, [z])["peak_acceleration"].values[:, 0]
+        sd = _peak("acceleration", ratio, z)
+        ax.loglog(ratio, qc, label="quarter car")
+        ax.loglog(ratio, sd, "--", label="SDOF")
+        ax.axvline(hop_ratio, color="0.5", ls=":", lw=1, label="wheel hop / bounce")
+        ax.set_xlabel(r"frequency ratio $\omega/\omega_{n1}$")
+        ax.set_title(rf"$\zeta$ = {z}")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+        i = int(np.argmax(qc))
+        lo5, hi5 = _agreement_range(ratio, qc / sd, 0.05)
+        lo10, hi10 = _agreement_range(ratio, qc / sd, 0.10)
+        slope = np.gradient(np.log(qc), np.log(ratio))
+        lo_l, hi_l = _agreement_range(ratio, slope, 0.2)
+        rows.append((z, float(ratio[i]), float(qc[i]), lo5, hi5, lo10, hi10, lo_l, hi_l))
+    axes[0].set_ylabel(r"peak sprung acceleration $/(\omega_{n1}^2 h_b)$")
+    rep.figure(fig, "fig3_14_quarter_car_vs_sdof",
+               "Peak sprung acceleration: quarter car (mu/ms = 0.1, kt/ks = 10) against the SDOF.")
+    lines = ["| zeta | largest peak at r | value | QC = SDOF within 5 % | within 10 % | "
+             "QC proportional to r (log slope 0.8-1.2) |", "|---|---|---|---|---|---|"]
+    for z, rp, vp, a5, b5, a10, b10, al, bl in rows:
+        lines.append(f"| {z} | {rp:.2f} | {vp:.3f} | {a5:.2f}-{b5:.2f} | {a10:.2f}-{b10:.2f} | "
+                     f"{al:.2f}-{bl:.2f} |")
+    rep.add("\n".join(lines))
+    rep.add(f"\nExact wheel-hop to bounce frequency ratio: {hop_ratio:.2f}.")
+    for z, rp, *_ in rows:
+        rep.claim(
+            section="3.4.4",
+            claim=f"quarter car peak sprung acceleration is largest near r = 12 (zeta {z})",
+            reference="about 12",
+            exact=f"r = {rp:.2f} (wheel hop / bounce = {hop_ratio:.2f})",
+            verdict="agrees" if 10 <= rp <= 14 else "differs",
+            values={"ratio": rp},
+        )
+    z, _, _, a5, b5, a10, b10, al, bl = rows[0]
+    rep.claim(
+        section="3.4.4",
+        claim="for 3 < r < 10 the quarter car follows the SDOF's proportional law (zeta 0.2)",
+        reference="3 < r < 10",
+        exact=f"QC peak grows like r (log slope 0.8-1.2) for r in {al:.2f}-{bl:.2f}; equals "
+        f"the exact SDOF within 10 % for r in {a10:.2f}-{b10:.2f} (5 %: {a5:.2f}-{b5:.2f})",
+        verdict="agrees" if al <= 3.5 and bl >= 9 else "partly",
+        values={"linear_range": [al, bl], "sdof_range_10": [a10, b10]},
+    )
+
+    bump = VersedSineBump(height=0.06, length=0.45)
+    speeds = np.geomspace(0.5, 15, 120)
+    tc = car.tyre_contact(bump, speeds)
+    v_off = car.lift_off_speed(bump)
+    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
+    ax.plot(speeds * 3.6, tc["min_contact_force"].values / tc.attrs["static_load"])
+    ax.axhline(0, color="k", lw=0.8)
+    if np.isfinite(v_off):
+        ax.axvline(v_off * 3.6, color="C3", ls="--", label=f"lift-off from {3.6 * v_off:.1f} km/h")
+        ax.legend()
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel("least tyre contact force / static load")
+    ax.set_title("thesis car over a 0.45 m x 0.06 m versed-sine bump")
+    ax.grid(alpha=0.3)
+    rep.figure(fig, "tyre_contact", "Least tyre contact force over the run against speed.")
+    rep.add(f"The tyre first leaves the road at {v_off:.3f} m/s ({3.6 * v_off:.2f} km/h) for "
+            "this car and bump; the reference's test speeds were 4-30 km/h.")
+
+
 def section_claims(rep: Report) -> None:
     """The table of claims."""
-    rep.add("## Claims of chapters 2-3.3 beside the exact numbers\n")
+    rep.add("## Claims of chapters 2-3.4 beside the exact numbers\n")
     lines = [
         "| section | claim | reference | exact (this project) | verdict |",
         "|---|---|---|---|---|",
@@ -633,6 +780,7 @@ SECTIONS: list[Callable[[Report], None]] = [
     section_acceleration,
     section_forces,
     section_approximations,
+    section_quarter_car,
 ]
 
 
