@@ -368,7 +368,6 @@ def output_extremes(m: ModalBumpResponse, j: int) -> OutputExtremes:
     end = m.end
     lam = m.lam
     sigma = -lam.real
-    wfast = np.maximum(m.ratio, np.abs(lam).max(axis=1))
 
     def during(p, t, ks):
         return _during(m, j, p, t, ks)
@@ -452,19 +451,40 @@ def output_extremes(m: ModalBumpResponse, j: int) -> OutputExtremes:
     grid = (tail > 0) & ~any_undamped
     if grid.any():
         g = pts[grid]
+        # Dense sampling is needed only while the faster modes shape q'. Once
+        # |lambda_k| |N_k lambda_k| e^(-sigma_k t) <= 0.01 |lambda_s| |N_s lambda_s|
+        # e^(-sigma_s t) for every faster mode k, q' has one root beside each root of
+        # the slowest mode's slope (q'' cannot vanish there), so that mode's frequency
+        # sets the sampling from then on.
+        lam_g = lam[g]
+        amp_g = amp[g] * np.abs(lam_g)
+        s_idx = slowest[g]
+        sig_s = sigma[g, s_idx]
+        w_s = np.abs(lam_g[np.arange(g.size), s_idx])
+        ref = 0.01 * w_s * amp_g[np.arange(g.size), s_idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_sub = np.log(np.abs(lam_g) * amp_g / ref[:, None]) / (sigma[g] - sig_s[:, None])
+        t_sub = np.where(live[g] & (sigma[g] > sig_s[:, None]), np.maximum(t_sub, 0.0), 0.0)
+        t_sub[np.arange(g.size), s_idx] = 0.0
+        t_sub = np.where(ref > 0, t_sub.max(axis=1), tail[grid])
+        t_sub = np.minimum(np.nan_to_num(t_sub, nan=tail[grid], posinf=tail[grid]), tail[grid])
 
         def after_sub(p, t, ks):
             return after(g[p], t, ks)
 
-        vmax, t1, vmin, t2 = _extremes(
-            after_sub, np.zeros(g.size), tail[grid],
-            _SAMPLES_PER_PERIOD * tail[grid] * np.abs(lam[grid]).max(axis=1) / TWO_PI + 1,
+        segments = (
+            (np.zeros(g.size), t_sub, np.abs(lam_g).max(axis=1)),
+            (t_sub, tail[grid], w_s),
         )
-        for arr_v, arr_t, cv, ct, larger in ((rmax, tmax, vmax, t1, True),
-                                              (rmin, tmin, vmin, t2, False)):
-            sub_v, sub_t = arr_v[grid], arr_t[grid]
-            _update(sub_v, sub_t, cv, ct, larger)
-            arr_v[grid], arr_t[grid] = sub_v, sub_t
+        for lo, hi, w in segments:
+            vmax, t1, vmin, t2 = _extremes(
+                after_sub, lo, hi, _SAMPLES_PER_PERIOD * (hi - lo) * w / TWO_PI + 1
+            )
+            for arr_v, arr_t, cv, ct, larger in ((rmax, tmax, vmax, t1, True),
+                                                  (rmin, tmin, vmin, t2, False)):
+                sub_v, sub_t = arr_v[grid], arr_t[grid]
+                _update(sub_v, sub_t, cv, ct, larger)
+                arr_v[grid], arr_t[grid] = sub_v, sub_t
     # the tail: one damped mode, Re(N exp(lambda t)); its stationary points are where
     # omega t + arg(N lambda) = pi/2 + k pi; the first two after `tail` cover max and min
     damped = ~any_undamped & (total > 0)
