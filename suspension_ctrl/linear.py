@@ -27,6 +27,7 @@ All functions are vectorised over a leading axis of parameter points.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -236,12 +237,17 @@ def _newton(f, p, lo, hi, glo, ghi, max_iter: int = 30) -> np.ndarray:
     return t
 
 
-def _extremes(f, lo: np.ndarray, hi: np.ndarray, samples: np.ndarray) -> tuple[np.ndarray, ...]:
+def _extremes(
+    f, lo: np.ndarray, hi: np.ndarray, samples: np.ndarray, grid=None, items=None
+) -> tuple[np.ndarray, ...]:
     """Largest and smallest value of ``f(p, t, 0)`` on ``[lo_p, hi_p]`` for every point.
 
     Candidates: the interval's ends and every root of ``f(., ., 1)``, bracketed on a
     grid of ``samples_p`` intervals and refined by :func:`_newton`; grid samples that
     are discrete extrema without a bracket beside them are refined by Newton too.
+
+    With ``items``, the ``P`` rows are those item numbers (passed to ``f``) and
+    ``grid(items, t)`` gives value and slope on the grid rows at once.
 
     Returns
     -------
@@ -249,6 +255,12 @@ def _extremes(f, lo: np.ndarray, hi: np.ndarray, samples: np.ndarray) -> tuple[n
         ``(max value, its time, min value, its time)``, shape ``(P,)``.
     """
     n = lo.size
+    if items is None:
+        items = np.arange(n)
+    f_local = f
+
+    def f(p, t, ks):
+        return f_local(items[p], t, ks)
     sizes = _nice(samples)
     cand_p, cand_t = [np.arange(n), np.arange(n)], [lo, hi]
     br = []
@@ -256,7 +268,7 @@ def _extremes(f, lo: np.ndarray, hi: np.ndarray, samples: np.ndarray) -> tuple[n
         idx = np.flatnonzero(sizes == size)
         frac = np.linspace(0.0, 1.0, size + 1)
         t = lo[idx, None] + (hi - lo)[idx, None] * frac[None, :]
-        val, der = f(idx, t, (0, 1))
+        val, der = f(idx, t, (0, 1)) if grid is None else grid(items[idx], t)
         sc = der[:, :-1] * der[:, 1:] < 0
         pb, jb = np.nonzero(sc)
         br.append((idx[pb], t[pb, jb], t[pb, jb + 1], der[pb, jb], der[pb, jb + 1]))
@@ -354,164 +366,222 @@ def _update(best_v, best_t, cand_v, cand_t, larger: bool) -> None:
 _NEGLIGIBLE = 1e-17
 
 
-def output_extremes(m: ModalBumpResponse, j: int) -> OutputExtremes:
-    """Exact extremes of output ``j`` during and after the bump, for every point.
+def _items_during(
+    m: ModalBumpResponse, p: np.ndarray, j: np.ndarray, t: np.ndarray, ks: tuple[int, ...]
+) -> list[np.ndarray]:
+    """Derivatives ``ks`` during the bump of output ``j`` at point ``p`` (arrays)."""
+    iw = 1j * m.ratio[p]
+    forced, q0, lam, amp = m.forced[p, j], m.q0[p, j], m.lam[p], m.during[p, j]
+    if t.ndim == p.ndim + 1:
+        iw, forced, q0 = iw[..., None], forced[..., None], q0[..., None]
+        lam, amp = lam[..., None, :], amp[..., None, :]
+    e_in = forced * np.exp(iw * t)
+    e_mod = amp * np.exp(lam * t[..., None])
+    out = []
+    for k in ks:
+        val = (e_in * iw**k).real + (e_mod * lam**k).sum(axis=-1).real
+        out.append(val + q0 if k == 0 else val)
+    return out
 
-    During the bump, once the free modes have decayed below ``1e-17`` of the output's
-    scale the response is the steady sinusoid ``q0 + Re(F exp(i r theta))``, whose
-    extremes are known; the grid and Newton search covers only the transient before.
-    After the bump, once every mode but the slowest has decayed likewise, the response
-    is one damped mode whose first extremum is known in closed form.
+
+def _items_after(
+    m: ModalBumpResponse, p: np.ndarray, j: np.ndarray, t: np.ndarray, ks: tuple[int, ...]
+) -> list[np.ndarray]:
+    """Derivatives ``ks`` after the bump of output ``j`` at point ``p`` (arrays)."""
+    lam, amp = m.lam[p], m.after[p, j]
+    if t.ndim == p.ndim + 1:
+        lam, amp = lam[..., None, :], amp[..., None, :]
+    e_mod = amp * np.exp(lam * t[..., None])
+    return [(e_mod * lam**k).sum(axis=-1).real for k in ks]
+
+
+def _joint_grid(m: ModalBumpResponse, p: np.ndarray, j: np.ndarray, t: np.ndarray,
+                phase: str, js: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Value and slope on grid rows ``t`` (one per item), exponentials shared by outputs.
+
+    Items of one point must have identical rows; each row's exponentials are computed
+    once and combined with the amplitudes of every output in ``js``; ``j`` indexes
+    ``js``.
     """
-    n = m.ratio.size
-    pts = np.arange(n)
+    u, first, inv = np.unique(p, return_index=True, return_inverse=True)
+    tu = t[first]
+    lam = m.lam[u][:, None, :]
+    e_mod = np.exp(lam * tu[..., None])  # (U, S, K)
+    amps = (m.during if phase == "during" else m.after)[u][:, js, :]  # (U, J, K)
+    val = np.einsum("usk,ujk->ujs", e_mod, amps).real
+    der = np.einsum("usk,ujk->ujs", e_mod * lam, amps).real
+    if phase == "during":
+        iw = 1j * m.ratio[u][:, None]
+        e_in = np.exp(iw * tu)  # (U, S)
+        forced = m.forced[u][:, js, None]
+        val = val + (forced * e_in[:, None, :]).real + m.q0[u][:, js, None]
+        der = der + (forced * (iw * e_in)[:, None, :]).real
+    return val[inv, j], der[inv, j]
+
+
+def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtremes]:
+    """Exact extremes of outputs ``js`` during and after the bump, for every point.
+
+    During the bump, once the free modes have decayed below ``1e-17`` of the outputs'
+    scale the response is the steady sinusoid ``q0 + Re(F exp(i r theta))``, whose
+    extremes are known; the grid and Newton search covers only the transient before,
+    sampled, between successive settling times, by the modes not yet settled. After the
+    bump, dense sampling lasts only while the faster modes shape the slope, and once
+    every mode but the slowest has decayed below ``1e-17`` the response is one damped
+    mode whose first extrema are known in closed form. The outputs of a point share
+    their grids, so each exponential is computed once for all of them.
+    """
+    js = np.asarray(list(js), int)
+    n, nj = m.ratio.size, js.size
+    item_p = np.tile(np.arange(n), nj)
+    item_j = np.repeat(js, n)
+    item_local = np.repeat(np.arange(nj), n)
+    items = np.arange(n * nj)
     end = m.end
     lam = m.lam
     sigma = -lam.real
-
-    def during(p, t, ks):
-        return _during(m, j, p, t, ks)
-
-    def after(p, t, ks):
-        return _after(m, j, p, t, ks)
-
-    # ---- during the bump
-    amp_d = np.abs(m.during[:, j, :])
-    scale = np.abs(m.q0[:, j]) + np.abs(m.forced[:, j]) + amp_d.sum(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_k = np.log(amp_d / (_NEGLIGIBLE * np.maximum(scale, 1e-300))[:, None]) / sigma
-    t_k = np.where(amp_d <= _NEGLIGIBLE * scale[:, None], 0.0, t_k)
-    t_k = np.where((sigma <= 0) & (amp_d > _NEGLIGIBLE * scale[:, None]), np.inf, t_k)
-    t_k = np.minimum(np.nan_to_num(t_k, nan=np.inf), end[:, None])
-    settle = t_k.max(axis=1)
-    # piecewise grid: between successive settling times only the modes not yet
-    # settled (and the input) set the sampling density
-    bounds = np.concatenate([np.zeros((n, 1)), np.sort(t_k, axis=1)], axis=1)
     speed = np.abs(lam)
-    pmax, tpmax = np.full(n, -np.inf), np.zeros(n)
-    pmin, tpmin = np.full(n, np.inf), np.zeros(n)
+
+    def f_during(q, t, ks):
+        return _items_during(m, item_p[q], item_j[q], t, ks)
+
+    def f_after(q, t, ks):
+        return _items_after(m, item_p[q], item_j[q], t, ks)
+
+    def g_during(q, t):
+        return _joint_grid(m, item_p[q], item_local[q], t, "during", js)
+
+    def g_after(q, t):
+        return _joint_grid(m, item_p[q], item_local[q], t, "after", js)
+
+    def per_item(a: np.ndarray) -> np.ndarray:
+        return a[item_p]
+
+    best = {
+        "pmax": np.full(n * nj, -np.inf), "tpmax": np.zeros(n * nj),
+        "pmin": np.full(n * nj, np.inf), "tpmin": np.zeros(n * nj),
+    }
+
+    def merge(sel, vmax, t1, vmin, t2, kmax="pmax", kmin="pmin"):
+        for key, cv, ct, larger in ((kmax, vmax, t1, True), (kmin, vmin, t2, False)):
+            tkey = "t" + key
+            sub_v, sub_t = best[key][sel], best[tkey][sel]
+            _update(sub_v, sub_t, cv, ct, larger)
+            best[key][sel], best[tkey][sel] = sub_v, sub_t
+
+    # ---- during the bump: settling time of each mode, the latest over the outputs
+    amp_d = np.abs(m.during[:, js, :])  # (n, J, K)
+    scale = np.abs(m.q0[:, js]) + np.abs(m.forced[:, js]) + amp_d.sum(axis=2)
+    small = amp_d <= _NEGLIGIBLE * scale[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_k = np.log(amp_d / (_NEGLIGIBLE * np.maximum(scale, 1e-300))[..., None])
+        t_k = t_k / sigma[:, None, :]
+    t_k = np.where(small, 0.0, np.where(sigma[:, None, :] > 0, t_k, np.inf))
+    t_k = np.minimum(np.nan_to_num(t_k, nan=np.inf).max(axis=1), end[:, None])  # (n, K)
+    settle = t_k.max(axis=1)
+    bounds = np.concatenate([np.zeros((n, 1)), np.sort(t_k, axis=1)], axis=1)
     for seg in range(bounds.shape[1] - 1):
         lo, hi = bounds[:, seg], bounds[:, seg + 1]
-        todo = pts[hi > lo]
+        alive = t_k > lo[:, None]
+        w_seg = np.maximum(m.ratio, np.where(alive, speed, 0.0).max(axis=1))
+        todo = items[per_item(hi > lo)]
         if todo.size == 0:
             continue
-        alive = t_k[todo] > lo[todo, None]
-        w_seg = np.maximum(m.ratio[todo], np.where(alive, speed[todo], 0.0).max(axis=1))
-
-        def during_sub(p, t, ks, todo=todo):
-            return during(todo[p], t, ks)
-
-        vmax, t1, vmin, t2 = _extremes(
-            during_sub, lo[todo], hi[todo],
-            _SAMPLES_PER_PERIOD * (hi - lo)[todo] * w_seg / TWO_PI + 1,
-        )
-        for arr_v, arr_t, cv, ct, larger in ((pmax, tpmax, vmax, t1, True),
-                                              (pmin, tpmin, vmin, t2, False)):
-            sub_v, sub_t = arr_v[todo], arr_t[todo]
-            _update(sub_v, sub_t, cv, ct, larger)
-            arr_v[todo], arr_t[todo] = sub_v, sub_t
-    (v0,) = during(pts, np.zeros(n), (0,))
-    _update(pmax, tpmax, v0, np.zeros(n), True)
-    _update(pmin, tpmin, v0, np.zeros(n), False)
-    split = settle < end
-    if split.any():
-        sp_ = pts[split]
-        r = m.ratio[split]
-        phi = np.angle(m.forced[split, j])
-        k0 = np.ceil((r * settle[split] + phi) / np.pi)
-        cands = [end[split]]
+        samples = _SAMPLES_PER_PERIOD * (hi - lo) * w_seg / TWO_PI + 1
+        res = _extremes(f_during, per_item(lo)[todo], per_item(hi)[todo],
+                        per_item(samples)[todo], grid=g_during, items=todo)
+        merge(todo, *res)
+    (v0,) = f_during(items, np.zeros(items.size), (0,))
+    merge(items, v0, np.zeros(items.size), v0, np.zeros(items.size))
+    split = items[per_item(settle < end)]
+    if split.size:
+        p = item_p[split]
+        r = m.ratio[p]
+        phi = np.angle(m.forced[p, item_j[split]])
+        k0 = np.ceil((r * settle[p] + phi) / np.pi)
+        cands = [end[p]]
         for dk in (0.0, 1.0):
             th = (np.pi * (k0 + dk) - phi) / r
-            cands.append(np.where(th <= end[split], th, end[split]))
+            cands.append(np.where(th <= end[p], th, end[p]))
         for th in cands:
-            (val,) = during(sp_, th, (0,))
-            sub_v, sub_t = pmax[split], tpmax[split]
-            _update(sub_v, sub_t, val, th, True)
-            pmax[split], tpmax[split] = sub_v, sub_t
-            sub_v, sub_t = pmin[split], tpmin[split]
-            _update(sub_v, sub_t, val, th, False)
-            pmin[split], tpmin[split] = sub_v, sub_t
+            (val,) = f_during(split, th, (0,))
+            merge(split, val, th, val, th)
 
     # ---- after the bump
-    amp = np.abs(m.after[:, j, :])
-    total = amp.sum(axis=1)
-    live = amp > _NEGLIGIBLE * np.maximum(total, 1e-300)[:, None]
-    undamped = live & (sigma <= 1e-12 * np.abs(lam).max(axis=1, keepdims=True))
-    any_undamped = undamped.any(axis=1)
-    if np.any(any_undamped & (live & ~undamped).any(axis=1)):
+    amp = np.abs(m.after[:, js, :])  # (n, J, K)
+    total = amp.sum(axis=2)
+    live = amp > _NEGLIGIBLE * np.maximum(total, 1e-300)[..., None]
+    undamped = live & (sigma <= 1e-12 * speed.max(axis=1, keepdims=True))[:, None, :]
+    any_undamped = undamped.any(axis=2)  # (n, J)
+    if np.any(any_undamped & (live & ~undamped).any(axis=2)):
         raise SimulationError("after the bump some modes decay and others do not")
-    slowest = np.argmin(np.where(live, sigma, np.inf), axis=1)
+    live_any = live.any(axis=1)  # (n, K)
+    slowest = np.argmin(np.where(live_any, sigma, np.inf), axis=1)
+    pts = np.arange(n)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t_k = np.log(amp / (_NEGLIGIBLE * np.maximum(total, 1e-300))[:, None]) / sigma
+        t_k = np.log(amp / (_NEGLIGIBLE * np.maximum(total, 1e-300))[..., None])
+        t_k = t_k / sigma[:, None, :]
     t_k = np.where(live, t_k, 0.0)
-    t_k[pts, slowest] = 0.0
-    tail = np.where(any_undamped, 0.0, np.nan_to_num(t_k.max(axis=1), posinf=0.0))
-    (q_end,) = after(pts, np.zeros(n), (0,))
-    rmax, tmax, rmin, tmin = q_end.copy(), np.zeros(n), q_end.copy(), np.zeros(n)
-    grid = (tail > 0) & ~any_undamped
-    if grid.any():
-        g = pts[grid]
-        # Dense sampling is needed only while the faster modes shape q'. Once
-        # |lambda_k| |N_k lambda_k| e^(-sigma_k t) <= 0.01 |lambda_s| |N_s lambda_s|
-        # e^(-sigma_s t) for every faster mode k, q' has one root beside each root of
-        # the slowest mode's slope (q'' cannot vanish there), so that mode's frequency
-        # sets the sampling from then on.
-        lam_g = lam[g]
-        amp_g = amp[g] * np.abs(lam_g)
-        s_idx = slowest[g]
-        sig_s = sigma[g, s_idx]
-        w_s = np.abs(lam_g[np.arange(g.size), s_idx])
-        ref = 0.01 * w_s * amp_g[np.arange(g.size), s_idx]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_sub = np.log(np.abs(lam_g) * amp_g / ref[:, None]) / (sigma[g] - sig_s[:, None])
-        t_sub = np.where(live[g] & (sigma[g] > sig_s[:, None]), np.maximum(t_sub, 0.0), 0.0)
-        t_sub[np.arange(g.size), s_idx] = 0.0
-        t_sub = np.where(ref > 0, t_sub.max(axis=1), tail[grid])
-        t_sub = np.minimum(np.nan_to_num(t_sub, nan=tail[grid], posinf=tail[grid]), tail[grid])
+    t_k[pts, :, slowest] = 0.0
+    tail = np.nan_to_num(t_k.max(axis=(1, 2)), nan=0.0, posinf=0.0)
+    tail = np.where(any_undamped.any(axis=1), 0.0, tail)
+    # dense sampling while the faster modes shape the slope (see the docstring)
+    amp_s = amp * speed[:, None, :]
+    sig_s = sigma[pts, slowest]
+    w_s = speed[pts, slowest]
+    ref = 0.01 * w_s[:, None] * amp_s[pts, :, slowest]  # (n, J)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_sub = np.log(speed[:, None, :] * amp_s / ref[..., None])
+        t_sub = t_sub / (sigma - sig_s[:, None])[:, None, :]
+    faster = live & (sigma > sig_s[:, None])[:, None, :]
+    t_sub = np.where(faster, np.maximum(t_sub, 0.0), 0.0)
+    t_sub = np.where(ref > 0, t_sub.max(axis=2), tail[:, None]).max(axis=1)
+    t_sub = np.minimum(np.nan_to_num(t_sub, nan=np.inf, posinf=np.inf), tail)
 
-        def after_sub(p, t, ks):
-            return after(g[p], t, ks)
-
-        segments = (
-            (np.zeros(g.size), t_sub, np.abs(lam_g).max(axis=1)),
-            (t_sub, tail[grid], w_s),
-        )
-        for lo, hi, w in segments:
-            vmax, t1, vmin, t2 = _extremes(
-                after_sub, lo, hi, _SAMPLES_PER_PERIOD * (hi - lo) * w / TWO_PI + 1
-            )
-            for arr_v, arr_t, cv, ct, larger in ((rmax, tmax, vmax, t1, True),
-                                                  (rmin, tmin, vmin, t2, False)):
-                sub_v, sub_t = arr_v[grid], arr_t[grid]
-                _update(sub_v, sub_t, cv, ct, larger)
-                arr_v[grid], arr_t[grid] = sub_v, sub_t
+    (q_end,) = f_after(items, np.zeros(items.size), (0,))
+    best.update(rmax=q_end.copy(), trmax=np.zeros(items.size), rmin=q_end.copy(),
+                trmin=np.zeros(items.size))
+    grid = items[per_item(tail > 0)]
+    if grid.size:
+        for lo, hi, w in ((np.zeros(n), t_sub, speed.max(axis=1)), (t_sub, tail, w_s)):
+            samples = _SAMPLES_PER_PERIOD * (hi - lo) * w / TWO_PI + 1
+            res = _extremes(f_after, per_item(lo)[grid], per_item(hi)[grid],
+                            per_item(samples)[grid], grid=g_after, items=grid)
+            merge(grid, *res, kmax="rmax", kmin="rmin")
     # the tail: one damped mode, Re(N exp(lambda t)); its stationary points are where
     # omega t + arg(N lambda) = pi/2 + k pi; the first two after `tail` cover max and min
-    damped = ~any_undamped & (total > 0)
-    if damped.any():
-        d = pts[damped]
-        lam_s = lam[d, slowest[d]]
-        nl = m.after[d, j, slowest[d]] * lam_s
-        om = np.abs(lam_s.imag)
-        osc = om > 0
-        t0 = tail[d]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            first = t0 + np.mod(0.5 * np.pi - np.angle(nl) - om * t0, np.pi) / om
-        for th in (first, first + np.pi / om):
-            th = np.where(osc, th, t0)
-            (val,) = after(d, th, (0,))
-            for arr_v, arr_t, larger in ((rmax, tmax, True), (rmin, tmin, False)):
-                sub_v, sub_t = arr_v[damped], arr_t[damped]
-                _update(sub_v, sub_t, val, th, larger)
-                arr_v[damped], arr_t[damped] = sub_v, sub_t
-    if any_undamped.any():
-        u = any_undamped
-        sup = amp.sum(axis=1)
-        rmax = np.where(u, sup, rmax)
-        rmin = np.where(u, -sup, rmin)
-        tmax = np.where(u, np.nan, tmax)
-        tmin = np.where(u, np.nan, tmin)
-    return OutputExtremes(pmax, tpmax, pmin, tpmin, rmax, tmax + end, rmin, tmin + end)
+    lam_s = lam[item_p, slowest[item_p]]
+    nl = m.after[item_p, item_j, slowest[item_p]] * lam_s
+    om = np.abs(lam_s.imag)
+    t0 = tail[item_p]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        first = t0 + np.mod(0.5 * np.pi - np.angle(nl) - om * t0, np.pi) / om
+    for th in (first, first + np.pi / om):
+        th = np.where(om > 0, th, t0)
+        (val,) = f_after(items, np.nan_to_num(th, nan=0.0, posinf=0.0), (0,))
+        merge(items, val, th, val, th, kmax="rmax", kmin="rmin")
+    und = any_undamped.T.ravel()  # item order: output-major
+    if und.any():
+        sup = total.T.ravel()
+        best["rmax"] = np.where(und, sup, best["rmax"])
+        best["rmin"] = np.where(und, -sup, best["rmin"])
+        best["trmax"] = np.where(und, np.nan, best["trmax"])
+        best["trmin"] = np.where(und, np.nan, best["trmin"])
+    out = []
+    endi = per_item(end)
+    for k in range(nj):
+        s_ = slice(k * n, (k + 1) * n)
+        out.append(OutputExtremes(
+            best["pmax"][s_], best["tpmax"][s_], best["pmin"][s_], best["tpmin"][s_],
+            best["rmax"][s_], (best["trmax"] + endi)[s_], best["rmin"][s_],
+            (best["trmin"] + endi)[s_],
+        ))
+    return out
+
+
+def output_extremes(m: ModalBumpResponse, j: int) -> OutputExtremes:
+    """Exact extremes of output ``j``; see :func:`outputs_extremes`."""
+    return outputs_extremes(m, [j])[0]
 
 
 def response(m: ModalBumpResponse, theta: np.ndarray) -> np.ndarray:

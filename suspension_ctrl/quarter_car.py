@@ -365,8 +365,8 @@ def quarter_car_spectrum(
              "relative_displacement": "(xs - xu)/hb", "displacement": "xs/hb",
              "tyre_force": "kt (y - xu)/(kt hb)"}
     dims = ("ratio", "zeta")
-    for name, out in SPECTRUM_OUTPUTS.items():
-        ext = linear.output_extremes(m, QC_OUTPUTS.index(out))
+    all_ext = linear.outputs_extremes(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()])
+    for (name, _), ext in zip(SPECTRUM_OUTPUTS.items(), all_ext, strict=True):
         at = {"units": units[name]}
         data[f"peak_{name}"] = (dims, ext.peak.reshape(shape), {**at, "long_name": f"peak {name}"})
         data[f"primary_{name}"] = (dims, ext.primary.reshape(shape), at)
