@@ -27,6 +27,8 @@ _QUANTITY_LABELS = {
     "spring_force": r"peak spring force $/(k h_b)$",
     "damper_force": r"peak damper force $/(k h_b)$",
     "transmitted_force": r"peak transmitted force $/(k h_b)$",
+    "unsprung_acceleration": r"peak unsprung acceleration $|\ddot x_u|_{max}/(\omega_n^2 h_b)$",
+    "tyre_force": r"peak dynamic tyre force $/(k_t h_b)$",
 }
 
 
@@ -91,8 +93,13 @@ def plot_spectrum(
         logx = x != "zeta"
     if logx:
         ax.set_xscale("log")
-    ax.set_xlabel(_AXIS_LABELS[x])
     label = _QUANTITY_LABELS.get(quantity, quantity)
+    xlabel = _AXIS_LABELS[x]
+    if spectrum.model == "quarter-car":
+        # normalised by the bounce frequency of the springs in series
+        xlabel = xlabel.replace(r"\omega_n", r"\omega_{n1}").replace("t_n", "t_{n1}")
+        label = label.replace(r"\omega_n", r"\omega_{n1}").replace("k h_b", "k_s h_b")
+    ax.set_xlabel(xlabel)
     if part != "peak":
         label = f"{part} " + label
     ax.set_ylabel(label)

@@ -94,7 +94,9 @@ class QuarterCar:
         Parameters
         ----------
         zeta : float
-            Suspension damping ratio ``cs / (2 sqrt(ms ks))`` [-] (eq. 3.20), >= 0.
+            Suspension damping ratio ``cs / (2 sqrt(ms ks))`` [-] (eq. 3.20), >= 0: the
+            reference's estimate of the bounce damping; :meth:`modes` gives the exact
+            one (0.26 for 0.3 at ``mu/ms = 0.1``, ``kt/ks = 10``).
         mass_ratio : float
             ``mu / ms`` [-], > 0.
         stiffness_ratio : float
@@ -200,6 +202,22 @@ class QuarterCar:
         return control.ss(a, b, c, d, states=list(QC_STATES), inputs=["y"],
                           outputs=list(QC_OUTPUTS), name="quarter_car")
 
+    def normalised_response(self, ratio: float, tau: np.ndarray) -> dict[str, np.ndarray]:
+        """Exact normalised time history at ``tau = t/tp`` for ``r = w/wn1 = ratio``.
+
+        Returns
+        -------
+        dict of ndarray
+            Each of ``QC_OUTPUTS``: displacements over ``hb``, velocities over ``wn1 hb``,
+            accelerations over ``wn1**2 hb``, ``tyre_force`` over ``kt hb``.
+        """
+        r = v.positive_scalar("ratio", ratio)
+        tau = v.as_float_array("tau", tau)
+        a, b, c, d = self.matrices(normalised=True)
+        m = linear.modal_response(a[None], b[None], c[None], d[None], np.array([r]))
+        h = linear.response(m, linear.TWO_PI * tau.ravel() / r)[0]
+        return {name: h[i].reshape(tau.shape) for i, name in enumerate(QC_OUTPUTS)}
+
     def modes(self) -> dict[str, dict[str, float]]:
         """Exact modes beside the reference's estimates (eq. 3.19-3.22).
 
@@ -219,11 +237,17 @@ class QuarterCar:
         for name, pair in (("bounce", lam[:2]), ("wheel_hop", lam[2:])):
             wn = float(np.abs(pair).mean())
             zeta = float(np.mean(-pair.real / np.abs(pair)))
+            if abs(zeta) < 1e-12:  # undamped: rounding noise
+                zeta = 0.0
             wn_e, z_e = est[name]
+            if zeta > 0:
+                z_err = z_e / zeta - 1
+            else:
+                z_err = 0.0 if z_e == 0 else float("inf")
             out[name] = {
                 "wn": wn, "fn": wn / (2 * math.pi), "zeta": zeta,
                 "wn_estimate": wn_e, "zeta_estimate": z_e,
-                "wn_error": wn_e / wn - 1, "zeta_error": (z_e / zeta - 1) if zeta else 0.0,
+                "wn_error": wn_e / wn - 1, "zeta_error": z_err,
             }
         return out
 

@@ -49,7 +49,11 @@ def _as_grid(name: str, values: object, check) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ShockSpectrum:
-    """Exact normalised shock response spectrum of the SDOF over a versed-sine bump.
+    """Exact normalised shock response spectrum over a versed-sine bump.
+
+    Built by :func:`shock_spectrum` (the SDOF) or
+    :func:`suspension_ctrl.quarter_car.quarter_car_spectrum` (``model="quarter-car"``,
+    normalised by the bounce frequency ``wn1``).
 
     Attributes
     ----------
