@@ -119,11 +119,23 @@ def modal_response(
     vinv = np.linalg.inv(vec)
     n = a.shape[-1]
     u0, u1 = _inputs(b.shape[-1], r)
-    x0 = -np.linalg.solve(a, np.einsum("pnm,pm->pn", b, u0)[..., None])[..., 0]
     shift = 1j * r[:, None, None] * np.eye(n) - a
-    x1 = np.linalg.solve(shift, np.einsum("pnm,pm->pn", b.astype(complex), u1)[..., None])[
-        ..., 0
-    ]
+    if np.any(np.abs(np.linalg.det(a)) == 0) or np.any(
+        np.linalg.cond(shift) > 1.0 / np.finfo(float).eps
+    ):
+        raise SimulationError(
+            "the bump's frequency (or its constant part) is an eigenvalue of A: an undamped "
+            "resonance has no modal form; use expm_response"
+        )
+    try:
+        x0 = -np.linalg.solve(a, np.einsum("pnm,pm->pn", b, u0)[..., None])[..., 0]
+        x1 = np.linalg.solve(
+            shift, np.einsum("pnm,pm->pn", b.astype(complex), u1)[..., None]
+        )[..., 0]
+    except np.linalg.LinAlgError:
+        raise SimulationError(
+            "singular system at the bump's frequency: no modal form; use expm_response"
+        ) from None
     q0 = np.einsum("pjn,pn->pj", c, x0) + np.einsum("pjm,pm->pj", d, u0)
     forced = np.einsum("pjn,pn->pj", c, x1) + np.einsum("pjm,pm->pj", d, u1)
     # free part brings the state to rest at theta = 0
@@ -556,7 +568,9 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtr
     t0 = tail[item_p]
     with np.errstate(divide="ignore", invalid="ignore"):
         first = t0 + np.mod(0.5 * np.pi - np.angle(nl) - om * t0, np.pi) / om
-    for th in (first, first + np.pi / om):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        second = first + np.pi / om
+    for th in (first, second):
         th = np.where(om > 0, th, t0)
         (val,) = f_after(items, np.nan_to_num(th, nan=0.0, posinf=0.0), (0,))
         merge(items, val, th, val, th, kmax="rmax", kmin="rmin")
