@@ -224,19 +224,27 @@ class QuarterCar:
         Returns
         -------
         dict
-            ``bounce`` and ``wheel_hop``: ``wn`` [rad/s] (undamped natural frequency
-            ``|lambda|``), ``fn`` [Hz], ``zeta`` (``-Re(lambda)/|lambda|``), the
-            estimates ``wn_estimate``, ``zeta_estimate`` and their relative errors.
+            ``bounce`` and ``wheel_hop`` (by frequency): ``wn`` [rad/s] and ``zeta``
+            from a complex pair ``lambda`` (``|lambda|``, ``-Re(lambda)/|lambda|``) or,
+            for an overdamped mode, from its two real poles (``sqrt(l1 l2)``,
+            ``-(l1 + l2) / (2 sqrt(l1 l2))``); ``fn`` [Hz], the estimates
+            ``wn_estimate``, ``zeta_estimate`` and their relative errors.
         """
         a = self.matrices()[0]
         lam = np.linalg.eigvals(a)
-        lam = lam[np.argsort(np.abs(lam))]
+        tol = 1e-9 * np.abs(lam).max()
+        pairs = []
+        for l in lam[lam.imag > tol]:  # one of each complex-conjugate pair
+            pairs.append((float(abs(l)), float(-l.real / abs(l))))
+        real = np.sort(lam[np.abs(lam.imag) <= tol].real)
+        for l1, l2 in zip(real[0::2], real[1::2], strict=True):  # overdamped modes
+            wn = float(np.sqrt(l1 * l2))
+            pairs.append((wn, float(-(l1 + l2) / (2 * wn))))
+        pairs.sort()
         out = {}
         est = {"bounce": (self.bounce_wn, self.bounce_zeta),
                "wheel_hop": (self.wheel_hop_wn, self.wheel_hop_zeta)}
-        for name, pair in (("bounce", lam[:2]), ("wheel_hop", lam[2:])):
-            wn = float(np.abs(pair).mean())
-            zeta = float(np.mean(-pair.real / np.abs(pair)))
+        for name, (wn, zeta) in zip(("bounce", "wheel_hop"), pairs, strict=True):
             if abs(zeta) < 1e-12:  # undamped: rounding noise
                 zeta = 0.0
             wn_e, z_e = est[name]
