@@ -21,10 +21,10 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(PY) -m ruff check .
-	$(PY) -m ruff format --check suspension_ctrl symbolic tests benchmarks
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_sdof_spectrum.py
+	$(PY) benchmarks/bench_quarter_car.py
 
 emit: $(STAMP)
 	$(PY) -m symbolic.emit

@@ -9,6 +9,10 @@ from suspension_ctrl.errors import ParameterError
 
 def as_float_array(name: str, value: object) -> np.ndarray:
     """Convert ``value`` to a float array, refusing non-numeric and non-finite values."""
+    if isinstance(value, bool) or (
+        isinstance(value, np.ndarray) and value.dtype == bool
+    ):
+        raise ParameterError(f"`{name}`: must be a real number or array, got {value!r}")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -55,6 +59,15 @@ def nonnegative_scalar(name: str, value: object) -> float:
     if arr.ndim:
         raise ParameterError(f"`{name}`: must be a scalar, got an array of shape {arr.shape}")
     return float(arr)
+
+
+def within(name: str, arr: np.ndarray, lo: float, hi: float) -> None:
+    """Check ``lo <= arr <= hi`` element-wise (the supported range of a parameter)."""
+    mask = (arr < lo) | (arr > hi)
+    if np.any(mask):
+        raise ParameterError(
+            f"`{name}`: supported range is [{lo:g}, {hi:g}], got {_first_bad(arr, mask):g}"
+        )
 
 
 def broadcast(**arrays: np.ndarray) -> list[np.ndarray]:

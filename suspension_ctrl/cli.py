@@ -34,6 +34,7 @@ import csv
 import io
 import json
 import math
+import os
 import sys
 from collections.abc import Sequence
 from typing import Any, NoReturn
@@ -43,6 +44,8 @@ import numpy as np
 from suspension_ctrl.errors import ParameterError, SimulationError
 
 PROG = "suspension-ctrl"
+#: Largest number of values in one LIST.
+MAX_POINTS = 100_000
 
 
 class _Parser(argparse.ArgumentParser):
@@ -71,10 +74,10 @@ def parse_list(name: str, text: str) -> np.ndarray:
             if len(parts) != 3:
                 raise ValueError
             start, stop, n_text = float(parts[0]), float(parts[1]), parts[2].strip()
-            if not n_text.isdigit() or int(n_text) < 1:
+            if not n_text.isdigit() or not 1 <= int(n_text) <= MAX_POINTS:
                 raise ParameterError(
-                    f"`{name}`: the point count in start:stop:n must be an integer >= 1, "
-                    f"got {n_text!r}"
+                    f"`{name}`: the point count in start:stop:n must be an integer in "
+                    f"[1, {MAX_POINTS}], got {n_text!r}"
                 )
             if not (start > 0 and stop > 0 and math.isfinite(start) and math.isfinite(stop)):
                 raise ParameterError(
@@ -82,10 +85,10 @@ def parse_list(name: str, text: str) -> np.ndarray:
                     f"and > 0, got {text!r}"
                 )
             return np.geomspace(start, stop, int(n_text))
-        values = [float(p) for p in text.split(",") if p.strip() != ""]
-        if not values:
+        parts = text.split(",")
+        if any(p.strip() == "" for p in parts):
             raise ValueError
-        return np.array(values)
+        return np.array([float(p) for p in parts])
     except ParameterError:
         raise
     except ValueError:
@@ -105,7 +108,8 @@ def _build_parser() -> _Parser:
                     help="quarter car: unsprung over sprung mass mu/ms (default 0.1)")
     sp.add_argument("--stiffness-ratio", type=float, default=None,
                     help="quarter car: tyre over suspension stiffness kt/ks (default 10)")
-    sp.add_argument("--damper", default="linear", choices=["linear"], help="damper law")
+    sp.add_argument("--damper", default="linear", choices=["linear"],
+                    help="damper law (bi-state dampers: not yet available)")
     sp.add_argument("--ratio", required=True, help="frequency ratios w/wn: a,b,c or start:stop:n")
     sp.add_argument("--zeta", required=True, help="damping ratios: a,b,c or start:stop:n")
     sp.add_argument("--alpha", default=None, help="damper ratio (bi-state dampers only)")
@@ -116,7 +120,8 @@ def _build_parser() -> _Parser:
         help="exact closed form (default); short-bump or long-bump laws; or fixed-step "
         "RK4 with step tp/10, peaks read off the samples",
     )
-    sp.add_argument("--format", default="table", choices=["json", "table", "csv"])
+    sp.add_argument("--format", default="table", choices=["json", "table", "csv"],
+                    help="output format: table (main columns), csv or json (every key)")
 
     pk = sub.add_parser("peaks", help="physical peaks of an SDOF over a bump at given speeds")
     pk.add_argument("--mass", type=float, required=True, help="sprung mass [kg]")
@@ -125,7 +130,8 @@ def _build_parser() -> _Parser:
     pk.add_argument("--height", type=float, required=True, help="bump height [m]")
     pk.add_argument("--length", type=float, required=True, help="bump length [m]")
     pk.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
-    pk.add_argument("--format", default="table", choices=["json", "table", "csv"])
+    pk.add_argument("--format", default="table", choices=["json", "table", "csv"],
+                    help="output format: table, csv or json")
     return parser
 
 
@@ -208,6 +214,9 @@ def _peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
     from suspension_ctrl.params import SDOF
     from suspension_ctrl.spectra import peaks_vs_speed
 
+    for opt in ("mass", "stiffness", "height", "length"):
+        _check(f"--{opt}", np.array([getattr(args, opt)]), lambda a: a > 0, "> 0")
+    _check("--damping", np.array([args.damping]), lambda a: a >= 0, ">= 0")
     system = SDOF.from_physical(args.mass, args.stiffness, args.damping)
     bump = VersedSineBump(height=args.height, length=args.length)
     speeds = parse_list("--speed", args.speed)
@@ -269,5 +278,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         msg = str(exc).replace("\n", " ")
         print(f"{PROG}: error: {msg}", file=sys.stderr)
         return 2
-    print(text)
+    try:
+        print(text)
+        sys.stdout.flush()
+    except BrokenPipeError:  # e.g. piped into `head`: the reader has what it wanted
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
     return 0

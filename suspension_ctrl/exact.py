@@ -166,9 +166,17 @@ def _free_eval(theta: np.ndarray, q0: np.ndarray, v0: np.ndarray, zeta: np.ndarr
     return out.reshape((4, *shape))
 
 
+#: Supported ranges: below ``RATIO_MIN`` the bracketing grid (12 samples per natural
+#: period across ``1/r`` periods) grows without bound; beyond the upper limits the
+#: closed forms overflow.
+RATIO_MIN, RATIO_MAX, ZETA_MAX = 1e-4, 1e6, 1e3
+
+
 def _check_ratio_zeta(ratio: object, zeta: object) -> tuple[np.ndarray, np.ndarray]:
     r = v.positive("ratio", ratio)
     z = v.nonnegative("zeta", zeta)
+    v.within("ratio", r, RATIO_MIN, RATIO_MAX)
+    v.within("zeta", z, 0.0, ZETA_MAX)
     r, z = v.broadcast(ratio=r, zeta=z)
     return r, z
 
@@ -195,6 +203,8 @@ def normalised_response(ratio: float, zeta: float, tau: np.ndarray) -> dict[str,
     """
     r = v.positive_scalar("ratio", ratio)
     z = v.nonnegative_scalar("zeta", zeta)
+    v.within("ratio", np.asarray(r), RATIO_MIN, RATIO_MAX)
+    v.within("zeta", np.asarray(z), 0.0, ZETA_MAX)
     tau = v.as_float_array("tau", tau)
     names = ("y", "x", "z", "x_d", "z_d", "x_dd", "z_dd", "x_ddd")
     out = {n: np.zeros(tau.shape) for n in names}

@@ -15,9 +15,10 @@ with the eigenvalues ``lambda_k`` of ``A`` (modal superposition: particular solu
 plus the free response that brings the state to rest at ``theta = 0``), and after the
 bump ``q = Re(sum_k N_k exp(lambda_k (theta - theta_p)))``. Peaks are found from these
 sums: every root of ``q'`` is bracketed on a grid finer than the fastest of the input
-and the modes and solved by Newton's method with the exact ``q''``; after the bump the
-search stops where the modal envelope ``sum |N_k| exp(Re(lambda_k) t)`` falls below the
-largest value found. Models whose ``A`` is defective (an SDOF at exactly critical
+and the modes and solved by Newton's method with the exact ``q''``. Transients below
+``1e-17`` of an output's scale are dropped: during the bump the steady sinusoid's
+extremes are then known, and after it the last decaying mode's (see
+:func:`outputs_extremes`). Models whose ``A`` is defective (an SDOF at exactly critical
 damping, say) are evaluated from the matrix exponential of the system augmented with
 the input's generator instead.
 
@@ -38,6 +39,11 @@ from suspension_ctrl.errors import ParameterError, SimulationError
 TWO_PI = 2.0 * math.pi
 _SAMPLES_PER_PERIOD = 12
 _EIG_CONDITION_LIMIT = 1e8
+#: Largest number of grid samples for one point; beyond it the search stops with a
+#: SimulationError (the model is too lightly damped for an exact search).
+_SAMPLE_BUDGET = 2_000_000
+#: Grid samples evaluated at once (bounds the work arrays to about 100 MB).
+_CHUNK_SAMPLES = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -267,17 +273,27 @@ def _extremes(
         ``(max value, its time, min value, its time)``, shape ``(P,)``.
     """
     n = lo.size
+    sizes = _nice(samples)
+    if sizes.size and int(sizes.max()) > _SAMPLE_BUDGET:
+        raise SimulationError(
+            f"the exact search needs {int(sizes.max()):,} grid samples for one point "
+            f"(limit {_SAMPLE_BUDGET:,}): the response decays too slowly (damping too "
+            "light) or the bump is too long for the model's fastest mode"
+        )
     if items is None:
         items = np.arange(n)
     f_local = f
 
     def f(p, t, ks):
         return f_local(items[p], t, ks)
-    sizes = _nice(samples)
     cand_p, cand_t = [np.arange(n), np.arange(n)], [lo, hi]
     br = []
+    groups = []
     for size in np.unique(sizes):
-        idx = np.flatnonzero(sizes == size)
+        idx_all = np.flatnonzero(sizes == size)
+        step = max(1, _CHUNK_SAMPLES // (int(size) + 1))  # bounded work arrays
+        groups += [(size, idx_all[k:k + step]) for k in range(0, idx_all.size, step)]
+    for size, idx in groups:
         frac = np.linspace(0.0, 1.0, size + 1)
         t = lo[idx, None] + (hi - lo)[idx, None] * frac[None, :]
         val, der = f(idx, t, (0, 1)) if grid is None else grid(items[idx], t)
@@ -523,10 +539,13 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtr
     amp = np.abs(m.after[:, js, :])  # (n, J, K)
     total = amp.sum(axis=2)
     live = amp > _NEGLIGIBLE * np.maximum(total, 1e-300)[..., None]
-    undamped = live & (sigma <= 1e-12 * speed.max(axis=1, keepdims=True))[:, None, :]
+    undamped = live & (sigma <= 1e-12 * speed)[:, None, :]
     any_undamped = undamped.any(axis=2)  # (n, J)
     if np.any(any_undamped & (live & ~undamped).any(axis=2)):
-        raise SimulationError("after the bump some modes decay and others do not")
+        raise SimulationError(
+            "after the bump some modes are undamped (decay rate below 1e-12 of their "
+            "frequency) and others decay: no exact residual search for such a mix"
+        )
     live_any = live.any(axis=1)  # (n, K)
     slowest = np.argmin(np.where(live_any, sigma, np.inf), axis=1)
     pts = np.arange(n)

@@ -81,8 +81,13 @@ def plot_spectrum(
         raise ParameterError(f"`quantity`/`part`: no variable {name!r} in this spectrum")
     if x not in _AXIS_LABELS:
         raise ParameterError(f"`x`: must be one of {', '.join(_AXIS_LABELS)}, got {x!r}")
-    ax = _axes(ax)
     other = "zeta" if x in ("ratio", "period_ratio") else "ratio"
+    if ds[x].ndim != 1 or ds[other].ndim != 1:
+        raise ParameterError(
+            f"`x`: the spectrum must keep both `ratio` and `zeta` as dimensions to plot "
+            f"against {x!r} (select with a list, e.g. .sel(zeta=[0.3]))"
+        )
+    ax = _axes(ax)
     xs = ds[x].values
     for val in ds[other].values:
         ys = ds[name].sel({other: val}).values

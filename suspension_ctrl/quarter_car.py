@@ -30,6 +30,8 @@ if TYPE_CHECKING:
     import control
     import xarray as xr
 
+    from suspension_ctrl.spectra import ShockSpectrum
+
 G = 9.80665  # standard gravity [m/s^2]
 
 QC_STATES = ("xs", "xs_dot", "xu", "xu_dot")
@@ -352,7 +354,7 @@ def quarter_car_spectrum(
     zeta: Sequence[float] | np.ndarray,
     mass_ratio: float = 0.1,
     stiffness_ratio: float = 10.0,
-):
+) -> ShockSpectrum:
     """Exact normalised shock response spectrum of the quarter car.
 
     Parameters
@@ -384,6 +386,10 @@ def quarter_car_spectrum(
     z = np.atleast_1d(v.nonnegative("zeta", zeta)).astype(float)
     if r.ndim != 1 or z.ndim != 1:
         raise ParameterError("`ratio`, `zeta`: must be scalars or 1-D arrays")
+    if r.size == 0 or z.size == 0:
+        raise ParameterError("`ratio`, `zeta`: must not be empty")
+    v.within("ratio", r, 1e-3, 1e5)
+    v.within("zeta", z, 0.0, 1e3)
     mr = v.positive_scalar("mass_ratio", mass_ratio)
     kr = v.positive_scalar("stiffness_ratio", stiffness_ratio)
     a, b, c, d = normalised_matrices(z, mr, kr)

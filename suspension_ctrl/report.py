@@ -794,8 +794,8 @@ def build(output: Path) -> Path:
     section_claims(body)
     rep.add("# suspension_ctrl: shock response of a suspension crossing a bump\n")
     rep.add(
-        "Exact results for the base-excited SDOF over a versed-sine bump (reference "
-        "chapters 2-3.2). Normalisation: `r = w/wn = tn/tp`, accelerations over "
+        "Exact results for the base-excited SDOF and the quarter car over a versed-sine "
+        "bump (reference chapters 2-3). Normalisation: `r = w/wn = tn/tp`, accelerations over "
         "`wn^2 hb`, displacements over `hb`, time over `tp`. Peaks are maxima over all "
         "time from the extrema of the closed form, never read off a time grid.\n"
     )

@@ -64,13 +64,6 @@ def forced_response(
     return control.forced_response(sdof_statespace(system), T=t, U=np.vstack([y, yd]))
 
 
-def _ydd(theta: np.ndarray | float, r: float) -> np.ndarray:
-    """Normalised base acceleration ``y''/(wn**2 hb)`` at ``theta = wn t``."""
-    theta = np.asarray(theta, float)
-    on = (theta >= 0) & (theta <= TWO_PI / r)
-    return np.where(on, 0.5 * r**2 * np.cos(r * theta), 0.0)
-
-
 @dataclass(frozen=True)
 class SampledResponse:
     """Normalised time history from a time-stepping method.
@@ -169,6 +162,11 @@ def rk4_thesis(
         duration = 1.0 + 3.0 * r
     duration = v.positive_scalar("duration", duration)
     n = int(math.ceil(duration * n_per))
+    if n > 2_000_000:
+        raise ParameterError(
+            f"`duration`: {n:,} RK4 steps (tp/{n_per} over {duration:g} tp) is too many; "
+            "shorten the run"
+        )
     h = (TWO_PI / r) / n_per  # step in theta
     growth = rk4_amplification(h, zeta)
     if growth > 1.0:

@@ -9,6 +9,7 @@ over ``tp``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -44,6 +45,8 @@ def _as_grid(name: str, values: object, check) -> np.ndarray:
     arr = np.atleast_1d(check(name, values))
     if arr.ndim != 1:
         raise ParameterError(f"`{name}`: must be a scalar or 1-D array, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ParameterError(f"`{name}`: must not be empty")
     return arr
 
 
@@ -84,36 +87,34 @@ class ShockSpectrum:
         return self.dataset.to_dataframe().reset_index()
 
     def records(self) -> list[dict[str, Any]]:
-        """One dict per grid point with the command line's keys (see :mod:`suspension_ctrl.cli`)."""
+        """One dict per grid point with the command line's keys (see :mod:`suspension_ctrl.cli`).
+
+        Non-finite values (the residual times of an undamped model) become ``None``.
+        """
         ds = self.dataset
+        main = [q for q in ds.attrs.get("main", ["acceleration", "displacement",
+                                                 "relative_displacement"])
+                if f"peak_{q}" in ds]
+        keys = [f"peak_{q}" for q in main]
+        if "min_tyre_force" in ds:
+            keys.append("min_tyre_force")
+        for q in main:
+            keys += [f"{part}_{q}" for part in ("primary", "residual", "peak_time",
+                                                "primary_time", "residual_time")
+                     if f"{part}_{q}" in ds]
+        columns = {k: ds[k].transpose("ratio", "zeta").values for k in keys}
+        fixed = {k: float(val) for k, val in ds.attrs.items()
+                 if k in ("mass_ratio", "stiffness_ratio")}
         rows = []
-        for r in ds["ratio"].values:
-            for z in ds["zeta"].values:
-                pt = ds.sel(ratio=r, zeta=z)
+        for i, r in enumerate(ds["ratio"].values):
+            for j, z in enumerate(ds["zeta"].values):
                 row: dict[str, Any] = {
-                    "model": self.model,
-                    "damper": self.damper,
-                    "method": self.method,
-                    "ratio": float(r),
-                    "zeta": float(z),
-                    "alpha": None,
+                    "model": self.model, "damper": self.damper, "method": self.method,
+                    "ratio": float(r), "zeta": float(z), "alpha": None, **fixed,
                 }
-                main = ds.attrs.get("main", ["acceleration", "displacement",
-                                             "relative_displacement"])
-                for key, val in ds.attrs.items():
-                    if key in ("mass_ratio", "stiffness_ratio"):
-                        row[key] = float(val)
-                for q in main:
-                    row[f"peak_{q}"] = float(pt[f"peak_{q}"])
-                if "min_tyre_force" in ds:
-                    row["min_tyre_force"] = float(pt["min_tyre_force"])
-                for q in main:
-                    for part in ("primary", "residual"):
-                        if f"{part}_{q}" in ds:
-                            row[f"{part}_{q}"] = float(pt[f"{part}_{q}"])
-                    for part in ("peak_time", "primary_time", "residual_time"):
-                        if f"{part}_{q}" in ds:
-                            row[f"{part}_{q}"] = float(pt[f"{part}_{q}"])
+                for k in keys:
+                    val = float(columns[k][i, j])
+                    row[k] = val if math.isfinite(val) else None
                 rows.append(row)
         return rows
 
