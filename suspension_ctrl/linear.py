@@ -183,44 +183,6 @@ def _fold_conjugates(m: ModalBumpResponse) -> ModalBumpResponse:
     return ModalBumpResponse(m.ratio, lam_k, m.q0, m.forced, during, after)
 
 
-def _point_arrays(m: ModalBumpResponse, p: np.ndarray, t: np.ndarray, amps: np.ndarray):
-    """Eigenvalues and amplitudes at points ``p``, shaped to broadcast against ``t``.
-
-    ``p`` has the shape of ``t`` or one axis less (one point per row of ``t``).
-    """
-    lam, amp = m.lam[p], amps[p]
-    if t.ndim == p.ndim + 1:
-        lam, amp = lam[..., None, :], amp[..., None, :]
-    return lam, amp
-
-
-def _during(
-    m: ModalBumpResponse, j: int, p: np.ndarray, theta: np.ndarray, ks: tuple[int, ...]
-) -> list[np.ndarray]:
-    """Derivatives ``ks`` of output ``j`` during the bump at points ``p``, times ``theta``."""
-    iw = 1j * m.ratio[p]
-    forced, q0 = m.forced[p, j], m.q0[p, j]
-    if theta.ndim == p.ndim + 1:
-        iw, forced, q0 = iw[..., None], forced[..., None], q0[..., None]
-    e_in = forced * np.exp(iw * theta)
-    lam, amp = _point_arrays(m, p, theta, m.during[:, j, :])
-    e_mod = amp * np.exp(lam * theta[..., None])
-    out = []
-    for k in ks:
-        val = (e_in * iw**k).real + (e_mod * lam**k).sum(axis=-1).real
-        out.append(val + q0 if k == 0 else val)
-    return out
-
-
-def _after(
-    m: ModalBumpResponse, j: int, p: np.ndarray, t: np.ndarray, ks: tuple[int, ...]
-) -> list[np.ndarray]:
-    """Derivatives ``ks`` of output ``j`` at time ``t`` after the bump's end."""
-    lam, amp = _point_arrays(m, p, t, m.after[:, j, :])
-    e_mod = amp * np.exp(lam * t[..., None])
-    return [(e_mod * lam**k).sum(axis=-1).real for k in ks]
-
-
 def _nice(counts: np.ndarray) -> np.ndarray:
     """Round sample counts up to 1, 1.5, 2, 3, 4, 6, 8, ... times a power of two."""
     counts = np.maximum(counts, 1.0)
@@ -627,8 +589,10 @@ def response(m: ModalBumpResponse, theta: np.ndarray) -> np.ndarray:
     after = theta[None, :] > m.end[:, None]
     for j in range(n_out):
         th = np.broadcast_to(theta, (n_pts, theta.size))
-        (dur,) = _during(m, j, np.broadcast_to(p, th.shape), th, (0,))
-        (aft,) = _after(m, j, np.broadcast_to(p, th.shape), th - m.end[:, None], (0,))
+        pp = np.broadcast_to(p, th.shape)
+        jj = np.full(th.shape, j)
+        (dur,) = _items_during(m, pp, jj, th, (0,))
+        (aft,) = _items_after(m, pp, jj, th - m.end[:, None], (0,))
         out[:, j, :] = np.where(on, dur, np.where(after, aft, 0.0))
     return out
 
