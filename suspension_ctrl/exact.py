@@ -60,7 +60,7 @@ _SECOND = {
 #: oscillation. The grid only brackets roots of ``q'``; a discrete maximum of ``|q|``
 #: without a sign change of ``q'`` beside it (two roots inside one interval) is refined
 #: by a bracketed minimisation, so the grid density is a matter of speed only.
-_SAMPLES_PER_PERIOD = 12
+_SAMPLES_PER_PERIOD = 8
 #: Below this value of ``(1 - r**2)**2 + (2 zeta r)**2`` (lightly damped and close to
 #: resonance) the partial-fraction coefficients grow like its inverse square root and
 #: cancel, losing about ``eps / D`` in relative accuracy; there the bump response is
