@@ -37,7 +37,7 @@ from scipy.linalg import expm
 from suspension_ctrl.errors import ParameterError, SimulationError
 
 TWO_PI = 2.0 * math.pi
-_SAMPLES_PER_PERIOD = 12
+_SAMPLES_PER_PERIOD = 8
 _EIG_CONDITION_LIMIT = 1e8
 #: Largest number of grid samples for one point; beyond it the search stops with a
 #: SimulationError (the model is too lightly damped for an exact search).
@@ -218,7 +218,8 @@ def _newton(f, p, lo, hi, glo, ghi, max_iter: int = 30) -> np.ndarray:
 
 
 def _extremes(
-    f, lo: np.ndarray, hi: np.ndarray, samples: np.ndarray, grid=None, items=None
+    f, lo: np.ndarray, hi: np.ndarray, samples: np.ndarray, grid=None, items=None,
+    curvature=None,
 ) -> tuple[np.ndarray, ...]:
     """Largest and smallest value of ``f(p, t, 0)`` on ``[lo_p, hi_p]`` for every point.
 
@@ -227,7 +228,10 @@ def _extremes(
     are discrete extrema without a bracket beside them are refined by Newton too.
 
     With ``items``, the ``P`` rows are those item numbers (passed to ``f``) and
-    ``grid(items, t)`` gives value and slope on the grid rows at once.
+    ``grid(items, t)`` gives value and slope on the grid rows at once. With
+    ``curvature``, a bound on ``|q''|`` per row, a bracket is refined only if its
+    extremum could reach the row's sampled extreme: at a root ``t*`` of ``q'`` within
+    ``h`` of a sample ``q(t*)`` differs from it by at most ``curvature h^2 / 2``.
 
     Returns
     -------
@@ -260,7 +264,16 @@ def _extremes(
         t = lo[idx, None] + (hi - lo)[idx, None] * frac[None, :]
         val, der = f(idx, t, (0, 1)) if grid is None else grid(items[idx], t)
         sc = der[:, :-1] * der[:, 1:] < 0
-        pb, jb = np.nonzero(sc)
+        keep = sc
+        if curvature is not None:
+            h = (hi - lo)[idx, None] / size
+            slack = 0.5 * curvature[idx, None] * h**2
+            top = np.maximum(val[:, :-1], val[:, 1:]) + slack
+            bottom = np.minimum(val[:, :-1], val[:, 1:]) - slack
+            rising = der[:, :-1] > 0  # + to - : a maximum inside
+            keep = sc & np.where(rising, top >= val.max(axis=1, keepdims=True),
+                                 bottom <= val.min(axis=1, keepdims=True))
+        pb, jb = np.nonzero(keep)
         br.append((idx[pb], t[pb, jb], t[pb, jb + 1], der[pb, jb], der[pb, jb + 1]))
         pz, jz = np.nonzero(der[:, 1:-1] == 0)
         cand_p.append(idx[pz])
@@ -432,6 +445,12 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtr
     sigma = -lam.real
     speed = np.abs(lam)
 
+    # bounds on |q''| over all theta >= 0 (every mode decays: |exp(lambda t)| <= 1)
+    lam2 = np.abs(lam) ** 2
+    curv_during = (np.abs(m.forced[item_p, item_j]) * m.ratio[item_p] ** 2
+                   + (np.abs(m.during[item_p, item_j]) * lam2[item_p]).sum(axis=1))
+    curv_after = (np.abs(m.after[item_p, item_j]) * lam2[item_p]).sum(axis=1)
+
     def f_during(q, t, ks):
         return _items_during(m, item_p[q], item_j[q], t, ks)
 
@@ -479,7 +498,8 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtr
             continue
         samples = _SAMPLES_PER_PERIOD * (hi - lo) * w_seg / TWO_PI + 1
         res = _extremes(f_during, per_item(lo)[todo], per_item(hi)[todo],
-                        per_item(samples)[todo], grid=g_during, items=todo)
+                        per_item(samples)[todo], grid=g_during, items=todo,
+                        curvature=curv_during[todo])
         merge(todo, *res)
     (v0,) = f_during(items, np.zeros(items.size), (0,))
     merge(items, v0, np.zeros(items.size), v0, np.zeros(items.size))
@@ -539,7 +559,8 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtr
         for lo, hi, w in ((np.zeros(n), t_sub, speed.max(axis=1)), (t_sub, tail, w_s)):
             samples = _SAMPLES_PER_PERIOD * (hi - lo) * w / TWO_PI + 1
             res = _extremes(f_after, per_item(lo)[grid], per_item(hi)[grid],
-                            per_item(samples)[grid], grid=g_after, items=grid)
+                            per_item(samples)[grid], grid=g_after, items=grid,
+                            curvature=curv_after[grid])
             merge(grid, *res, kmax="rmax", kmin="rmin")
     # the tail: one damped mode, Re(N exp(lambda t)); its stationary points are where
     # omega t + arg(N lambda) = pi/2 + k pi; the first two after `tail` cover max and min
