@@ -29,6 +29,7 @@ from scipy.optimize import elementwise
 
 from suspension_ctrl import _validate as v
 from suspension_ctrl._generated import sdof_kernels as _k
+from suspension_ctrl._roots import bracketed_newton
 from suspension_ctrl.errors import ParameterError
 
 TWO_PI = 2.0 * math.pi
@@ -290,34 +291,22 @@ def _bracketed_newton(
     outputs of ``q'`` and ``q''``; where ``accel`` is set, ``q''`` is the acceleration's
     ``-z'' - 2 zeta z'''`` and ``d2`` indexes ``z''``.
     """
-    lo, hi, glo = lo.copy(), hi.copy(), glo.copy()
-    t = lo - glo * (hi - lo) / (ghi - glo)
-    active = np.arange(lo.size)
     scale = TWO_PI / r
     i_zddd = _BUMP_INDEX["z_ddd"]
-    for _ in range(max_iter):
-        a = active
-        vals = _bump_eval(t[a], r[a], zeta[a])
-        g = _select(vals, d1[a])
+
+    def slope(a: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        vals = _bump_eval(t, r[a], zeta[a])
         dg = _select(vals, d2[a])
-        acc = accel[a]
-        dg = np.where(acc, -dg - 2.0 * zeta[a] * vals[i_zddd], dg) * scale[a]
-        same = np.sign(g) == np.sign(glo[a])
-        lo[a] = np.where(same, t[a], lo[a])
-        glo[a] = np.where(same, g, glo[a])
-        hi[a] = np.where(same, hi[a], t[a])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = t[a] - g / dg
-        inside = (step >= lo[a]) & (step <= hi[a]) & np.isfinite(step)
-        new = np.where(inside, step, 0.5 * (lo[a] + hi[a]))
-        # quadratic convergence: after a Newton step below 1e-9 the error is ~1e-18
-        # (tau is in [0, 1]: a bracket narrower than 1e-15 is as good as converged)
-        done = (inside & (np.abs(new - t[a]) <= 1e-9)) | (g == 0) | (hi[a] - lo[a] <= 1e-15)
-        t[a] = np.where(g == 0, t[a], new)
-        active = a[~done]
-        if active.size == 0:
-            return t
-    a = active
+        dg = np.where(accel[a], -dg - 2.0 * zeta[a] * vals[i_zddd], dg) * scale[a]
+        return _select(vals, d1[a]), dg
+
+    # tau is in [0, 1]: quadratic convergence makes a step below 1e-9 final (the error
+    # is then ~1e-18), and a bracket narrower than 1e-15 is as good as converged
+    t, lo, hi, a = bracketed_newton(
+        slope, lo, hi, glo, ghi, step_tol=1e-9, width_tol=1e-15, max_iter=max_iter
+    )
+    if a.size == 0:
+        return t
 
     def f(x: np.ndarray, rr: np.ndarray, zz: np.ndarray, which: np.ndarray) -> np.ndarray:
         return _select(_bump_eval(x, rr, zz), which)

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from suspension_ctrl._roots import bracketed_newton
 from suspension_ctrl.errors import ParameterError, SimulationError
 
 TWO_PI = 2.0 * math.pi
@@ -193,27 +194,14 @@ def _nice(counts: np.ndarray) -> np.ndarray:
 
 def _newton(f, p, lo, hi, glo, ghi, max_iter: int = 30) -> np.ndarray:
     """Roots of ``f(p, t, 1)`` in brackets ``[lo, hi]`` (sign change), Newton kept inside."""
-    lo, hi, glo = lo.copy(), hi.copy(), glo.copy()
-    t = lo - glo * (hi - lo) / (ghi - glo)
-    active = np.arange(lo.size)
-    for _ in range(max_iter):
-        a = active
-        g, dg = f(p[a], t[a], (1, 2))
-        same = np.sign(g) == np.sign(glo[a])
-        lo[a] = np.where(same, t[a], lo[a])
-        glo[a] = np.where(same, g, glo[a])
-        hi[a] = np.where(same, hi[a], t[a])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = t[a] - g / dg
-        inside = (step >= lo[a]) & (step <= hi[a]) & np.isfinite(step)
-        new = np.where(inside, step, 0.5 * (lo[a] + hi[a]))
-        scale = np.maximum(np.abs(new), 1.0)
-        done = (inside & (np.abs(new - t[a]) <= 1e-10 * scale)) | (g == 0)
-        done |= hi[a] - lo[a] <= 4 * np.finfo(float).eps * scale
-        t[a] = np.where(g == 0, t[a], new)
-        active = a[~done]
-        if active.size == 0:
-            break
+
+    def slope(a: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return tuple(f(p[a], t, (1, 2)))
+
+    t, *_ = bracketed_newton(
+        slope, lo, hi, glo, ghi, step_tol=1e-10, width_tol=4 * np.finfo(float).eps,
+        max_iter=max_iter,
+    )
     return t
 
 
