@@ -147,6 +147,17 @@ def kernels_source() -> str:
     return "\n".join(parts).rstrip() + "\n"
 
 
+def _srepr_table(name: str, table: dict) -> list[str]:
+    """Lines of ``NAME = {outer: {inner: srepr string}}`` for a nested dict of expressions."""
+    lines = [f"{name} = {{"]
+    for outer, exprs in table.items():
+        lines.append(f"    {outer!r}: {{")
+        for k, v in exprs.items():
+            lines.append(f"        {k!r}: {sp.srepr(v)!r},")
+        lines.append("    },")
+    return [*lines, "}"]
+
+
 def expressions_source() -> str:
     """Source text of ``suspension_ctrl/_generated/sdof_expressions.py``."""
     parts = [
@@ -156,20 +167,10 @@ def expressions_source() -> str:
         "Use :mod:`suspension_ctrl.expressions` to get them as SymPy objects.",
         '"""',
         "",
-        "BUMP = {",
+        *_srepr_table("BUMP", {g: sdof.bump_response(g) for g in sdof.BUMP_REGIMES}),
+        "",
+        *_srepr_table("FREE", {g: sdof.free_response(g) for g in sdof.FREE_REGIMES}),
     ]
-    for regime in sdof.BUMP_REGIMES:
-        parts.append(f"    {regime!r}: {{")
-        for k, v in sdof.bump_response(regime).items():
-            parts.append(f"        {k!r}: {sp.srepr(v)!r},")
-        parts.append("    },")
-    parts += ["}", "", "FREE = {"]
-    for regime in sdof.FREE_REGIMES:
-        parts.append(f"    {regime!r}: {{")
-        for k, v in sdof.free_response(regime).items():
-            parts.append(f"        {k!r}: {sp.srepr(v)!r},")
-        parts.append("    },")
-    parts += ["}"]
     return "\n".join(parts) + "\n"
 
 
@@ -214,21 +215,18 @@ def approx_expressions_source() -> str:
         HEADER.format(source="approximations.py", version=sp.__version__),
         '"""SymPy expressions of the short- and long-bump expansions (strings for sympify)."""',
         "",
-        "SHORT = {",
+        *_srepr_table(
+            "SHORT", {q: approximations.short_bump_series(q) for q in ("x_dd", "x", "z", "z_d")}
+        ),
+        "",
+        *_srepr_table(
+            "LONG",
+            {
+                q: {k: e for k, e in approximations.long_bump_series(q).items() if k in (2, 4)}
+                for q in ("x_dd", "z")
+            },
+        ),
     ]
-    for q in ("x_dd", "x", "z", "z_d"):
-        parts.append(f"    {q!r}: {{")
-        for k, v in approximations.short_bump_series(q).items():
-            parts.append(f"        {k!r}: {sp.srepr(v)!r},")
-        parts.append("    },")
-    parts += ["}", "", "LONG = {"]
-    for q in ("x_dd", "z"):
-        parts.append(f"    {q!r}: {{")
-        for k, v in approximations.long_bump_series(q).items():
-            if k in (2, 4):
-                parts.append(f"        {k!r}: {sp.srepr(v)!r},")
-        parts.append("    },")
-    parts += ["}"]
     return "\n".join(parts) + "\n"
 
 
