@@ -1,0 +1,45 @@
+"""Hybrid layer: piece-wise linear and switched dampers, solved exactly segment by segment.
+
+Quick use (normalised SDOF, damper coefficients as damping ratios)::
+
+    from suspension_ctrl import hybrid
+
+    res = hybrid.simulate(hybrid.sdof_plant(), hybrid.JounceRebound(0.3, alpha=0.5), 10.0)
+    res.peaks["acceleration"], res.switch_times, res.modes
+
+Physical models (:class:`~suspension_ctrl.params.SDOF`,
+:class:`~suspension_ctrl.quarter_car.QuarterCar`) with dampers in SI units go through
+:func:`bump_response`; sweeps through :func:`bistate_spectrum`.
+"""
+
+from suspension_ctrl.hybrid.dampers import (
+    ForceLaw,
+    JounceRebound,
+    LinearDamper,
+    PiecewiseAffine,
+    PiecewiseLinearDamper,
+    SwitchedAtBump,
+)
+from suspension_ctrl.hybrid.integrate import (
+    ChatteringError,
+    HybridResponse,
+    SegmentRecord,
+    simulate,
+)
+from suspension_ctrl.hybrid.plants import Plant, quarter_car_plant, sdof_plant
+
+__all__ = [
+    "ChatteringError",
+    "ForceLaw",
+    "HybridResponse",
+    "JounceRebound",
+    "LinearDamper",
+    "PiecewiseAffine",
+    "PiecewiseLinearDamper",
+    "Plant",
+    "SegmentRecord",
+    "SwitchedAtBump",
+    "quarter_car_plant",
+    "sdof_plant",
+    "simulate",
+]

@@ -1,0 +1,658 @@
+"""Event-driven exact integration of a plant with a switching damper over the bump.
+
+The loop keeps the current mode (phase of the bump and damper region); the damper
+objects stay stateless. Within a mode the plant is linear and its solution is exact
+(:mod:`suspension_ctrl.hybrid.segments`). Each segment is searched on a grid finer
+than its fastest oscillation:
+
+* the first exit from the damper region (the relative velocity reaching a breakpoint)
+  is bracketed by a sign change, or by an interval whose curvature bound does not
+  exclude a root (then subdivided), and solved by Newton's method in the bracket to
+  machine precision; the bump's end is a time event;
+* the extremes of every output inside the segment are the segment's end values and
+  the roots of the output's derivative (bracketed and solved the same way; intervals
+  whose curvature bound could hide a larger value are subdivided);
+* at a switch the next region is the one whose own dynamics carry the trajectory into
+  it (first non-zero derivative of the relative velocity); if neither side does, the
+  trajectory is held on the breakpoint (sliding, as with dry friction) and the run
+  stops with a :class:`ChatteringError`, as it does when switches accumulate.
+
+After the bump the stored energy can only fall, which bounds every later value of
+every output; the run stops once no later value can exceed the extremes found, so the
+peaks are exact with no time limit to choose.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from suspension_ctrl import _validate as v
+from suspension_ctrl.errors import ParameterError, SimulationError
+from suspension_ctrl.hybrid.dampers import (
+    PHASES,
+    Damper,
+    ForceLaw,
+    PiecewiseAffine,
+)
+from suspension_ctrl.hybrid.plants import Plant
+from suspension_ctrl.hybrid.segments import Mode, build_mode, segment
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
+
+TWO_PI = 2.0 * math.pi
+_SAMPLES_PER_PERIOD = 12
+_CHUNK = 96
+_SUBDIVIDE = 8
+_MAX_DEPTH = 8
+_NEWTON_ITER = 60
+#: Differences below this fraction of a row's terms are rounding, not a larger extreme.
+_NOISE = 1e-13
+
+
+class ChatteringError(SimulationError):
+    """Switches accumulate in finite time (or the trajectory slides on a breakpoint)."""
+
+
+@dataclass(frozen=True)
+class SegmentRecord:
+    """One exact segment: local solution of ``mode`` from ``state`` at ``start``.
+
+    Times are ``theta = wn t``.
+    """
+
+    start: float
+    end: float
+    phase: str
+    region: int
+    label: str
+    state: np.ndarray
+
+
+@dataclass(frozen=True)
+class HybridResponse:
+    """Exact response of a plant with a switching damper over the bump.
+
+    Attributes
+    ----------
+    plant : str
+        ``"sdof"`` or ``"quarter-car"``.
+    ratio : float
+        ``r = w / wn`` [-].
+    outputs : tuple of str
+        Output names (see :mod:`suspension_ctrl.hybrid.plants`).
+    segments : tuple of SegmentRecord
+        The exact segments, in order.
+    switch_times : ndarray
+        Times of the damper switches (region changes, the bump's end excluded), in the
+        result's time unit.
+    switch_residuals : ndarray
+        The event function (relative velocity minus the breakpoint crossed) at each
+        switch, in velocity units of the plant.
+    modes : tuple of str
+        Label of each segment's mode, ``"<phase>: <region>"``.
+    maxima, minima : dict of str to float
+        Largest and smallest value of each output over all ``t >= 0``.
+    max_times, min_times : dict of str to float
+        When they occur, in the result's time unit.
+    primary, residual : dict of str to float
+        Largest ``|q|`` during and after the bump.
+    time_unit : str
+        ``"t/tp"`` for normalised results, ``"s"`` for physical ones.
+    scales : dict of str to float
+        Factor from the plant's normalised units to the reported ones, per output.
+    """
+
+    plant: str
+    ratio: float
+    outputs: tuple[str, ...]
+    segments: tuple[SegmentRecord, ...]
+    switch_times: np.ndarray
+    switch_residuals: np.ndarray
+    modes: tuple[str, ...]
+    maxima: dict[str, float]
+    minima: dict[str, float]
+    max_times: dict[str, float]
+    min_times: dict[str, float]
+    primary: dict[str, float]
+    residual: dict[str, float]
+    time_unit: str = "t/tp"
+    scales: dict[str, float] = field(default_factory=dict)
+    _time_scale: float = 1.0
+    _modes: dict = field(default_factory=dict, repr=False)
+    _end_theta: float = 0.0
+
+    @property
+    def peaks(self) -> dict[str, float]:
+        """Largest ``|q|`` of each output over all ``t >= 0``."""
+        return {k: max(self.maxima[k], -self.minima[k]) for k in self.outputs}
+
+    @property
+    def peak_times(self) -> dict[str, float]:
+        """When each output's largest ``|q|`` occurs."""
+        return {k: self.max_times[k] if self.maxima[k] >= -self.minima[k] else self.min_times[k]
+                for k in self.outputs}
+
+    @property
+    def bump_end(self) -> float:
+        """The bump's end in the result's time unit."""
+        return self._end_theta * self._time_scale
+
+    def evaluate(self, time: np.ndarray) -> dict[str, np.ndarray]:
+        """Every output at ``time`` (the result's unit), exactly, from the segments.
+
+        Times beyond the last segment (the run stops once the peaks are settled) are
+        continued in the last mode.
+        """
+        t = v.as_float_array("time", time)
+        theta = np.atleast_1d(t) / self._time_scale
+        out = np.zeros((len(self.outputs), theta.size))
+        starts = np.array([s.start for s in self.segments])
+        which = np.clip(np.searchsorted(starts, theta, side="right") - 1, 0, None)
+        for k in np.unique(which):
+            rec = self.segments[k]
+            sel = (which == k) & (theta >= 0)
+            if not sel.any():
+                continue
+            seg = segment(self._modes[(rec.phase, rec.region)], rec.state, self.ratio)
+            out[:, sel] = seg.values(theta[sel] - rec.start, 0)[1:]
+        out[:, theta < 0] = 0.0
+        return {name: out[j] * self.scales.get(name, 1.0)
+                for j, name in enumerate(self.outputs)}
+
+    def to_pandas(self, time: np.ndarray) -> pd.DataFrame:
+        """Time history at ``time`` as a table (column ``time`` plus the outputs)."""
+        import pandas as pd
+
+        data = self.evaluate(time)
+        return pd.DataFrame({"time": np.asarray(time, float), **data})
+
+    def plot(self, outputs: Sequence[str] = ("acceleration",), time: np.ndarray | None = None,
+             ax: Axes | None = None, **kwargs: Any) -> Axes:
+        """Plot outputs against time, switch times marked. Returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        if time is None:
+            end = max(self.segments[-1].start, self._end_theta * 4) * self._time_scale
+            time = np.linspace(0.0, end, 2000)
+        data = self.evaluate(time)
+        for name in outputs:
+            if name not in data:
+                raise ParameterError(f"`outputs`: unknown output {name!r}; have {self.outputs}")
+            ax.plot(time, data[name], label=name.replace("_", " "), **kwargs)
+        for t in self.switch_times:
+            if t <= time[-1]:
+                ax.axvline(t, color="0.8", lw=0.6, zorder=0)
+        ax.axvline(self.bump_end, color="0.5", ls="--", lw=0.8, zorder=0)
+        ax.set_xlabel(f"time [{self.time_unit}]")
+        ax.set_ylabel("normalised response" if self.time_unit == "t/tp" else "response [SI]")
+        ax.legend()
+        return ax
+
+
+# --- the loop ----------------------------------------------------------------------
+
+
+def _derivatives(mode: Mode, w: np.ndarray, order: int = 5) -> np.ndarray:
+    """Relative velocity and its derivatives ``0..order`` at ``w`` in ``mode``."""
+    out = np.empty(order + 1)
+    row = mode.cw[0]
+    x = w
+    for k in range(order + 1):
+        out[k] = row @ x
+        x = mode.m @ x
+    return out
+
+
+def _leaves(mode: Mode, w: np.ndarray, sign: float) -> bool | None:
+    """Whether the relative velocity moves in direction ``sign`` from ``w`` in ``mode``.
+
+    ``None`` when every derivative up to order 5 vanishes (no direction).
+    """
+    d = _derivatives(mode, w)
+    scale = mode.row_norm * float(np.sqrt(w @ w))
+    mnorm = mode.m_norm
+    for k in range(1, d.size):
+        if abs(d[k]) > 1e-10 * scale * mnorm**k:
+            return bool(np.sign(d[k]) == sign)
+    return None
+
+
+class _Run:
+    def __init__(self, plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float,
+                 max_switches: int) -> None:
+        self.plant = plant
+        self.laws = laws
+        self.r = ratio
+        self.end = TWO_PI / ratio
+        self.modes: dict[tuple[str, int], Mode] = {}
+        self.max_switches = max_switches
+        self.theta = 0.0
+        p = len(plant.outputs)
+        self.vmax = np.full((2, p), -np.inf)
+        self.vmin = np.full((2, p), np.inf)
+        self.tmax = np.zeros((2, p))
+        self.tmin = np.zeros((2, p))
+        pinv = np.linalg.inv(plant.energy)
+        after = laws["after"]
+        norm_c = np.sqrt(np.einsum("ij,jk,ik->i", plant.c, pinv, plant.c))
+        norm_g = math.sqrt(plant.g @ pinv @ plant.g)
+        self.bound_k = norm_c + np.abs(plant.cf) * after.max_slope * norm_g
+        self.bound_f = np.abs(plant.cf) * after.jump
+
+    def mode(self, phase: str, region: int) -> Mode:
+        key = (phase, region)
+        if key not in self.modes:
+            self.modes[key] = build_mode(self.plant, self.laws[phase], phase, region, self.r)
+        return self.modes[key]
+
+    def choose(self, phase: str, w: np.ndarray, vel: float, moving: float | None) -> int:
+        """Region to continue in from state ``w`` with relative velocity ``vel``."""
+        law = self.laws[phase]
+        k = law.region(vel)
+        edges = law.edges
+        on = np.flatnonzero(np.abs(edges - vel) <= 1e-12 * max(1.0, abs(vel)))
+        if on.size == 0:
+            return k
+        e = int(on[0])
+        above, below = e + 1, e
+        up = _leaves(self.mode(phase, above), w, +1.0)
+        down = _leaves(self.mode(phase, below), w, -1.0)
+        if moving is not None:
+            first = (above, below) if moving > 0 else (below, above)
+            ok = {above: up, below: down}
+            for cand in first:
+                if ok[cand] is not False:
+                    break
+            else:
+                raise ChatteringError(
+                    f"at theta = {self.theta:.12g} the trajectory is held on the damper's "
+                    f"breakpoint v = {edges[e]:g}: neither side's dynamics leave it (the "
+                    "force jumps there, as with dry friction); the exact event-driven "
+                    "solution would chatter"
+                )
+            return cand
+        if up is True:
+            return above
+        if down is True:
+            return below
+        if up is None and down is None:
+            return above
+        raise ChatteringError(
+            f"at theta = {self.theta:.12g} the trajectory is held on the breakpoint "
+            f"v = {edges[e]:g} from the start"
+        )
+
+    def record(self, phase_i: int, seg, tau: np.ndarray, t0: float) -> None:
+        vals = seg.values(tau, 0)[1:]
+        imax = np.argmax(vals, axis=1)
+        imin = np.argmin(vals, axis=1)
+        j = np.arange(vals.shape[0])
+        hi, lo = vals[j, imax], vals[j, imin]
+        upd = hi > self.vmax[phase_i]
+        self.vmax[phase_i, upd] = hi[upd]
+        self.tmax[phase_i, upd] = t0 + tau[imax[upd]]
+        upd = lo < self.vmin[phase_i]
+        self.vmin[phase_i, upd] = lo[upd]
+        self.tmin[phase_i, upd] = t0 + tau[imin[upd]]
+
+    def best(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.vmax.max(axis=0), self.vmin.min(axis=0)
+
+
+def _newton_root(seg, sign: float, edge: float, a: float, b: float) -> float:
+    """Root of ``sign (v - edge)`` in ``[a, b]`` where it goes from > 0 to <= 0."""
+    idx = np.zeros(1, int)
+    lo, hi = a, b
+    t = 0.5 * (a + b)
+    for _ in range(_NEWTON_ITER):
+        f = sign * (seg.rows(idx, np.array([t]), 0)[0] - edge)
+        if f > 0:
+            lo = t
+        else:
+            hi = t
+        if f == 0:
+            return t
+        df = sign * seg.rows(idx, np.array([t]), 1)[0]
+        step = t - f / df if df != 0 else np.nan
+        if not (lo < step < hi):
+            step = 0.5 * (lo + hi)
+        if abs(step - t) <= 2e-16 * max(abs(t), 1.0) or hi - lo <= 4e-16 * max(abs(t), 1.0):
+            return hi
+        t = step
+    return hi
+
+
+def _first_exit(seg, tau: np.ndarray, vel: np.ndarray, dvel: np.ndarray, mode: Mode,
+                start_edge: float | None) -> tuple[float, float] | None:
+    """First time in ``tau`` the relative velocity leaves ``(mode.lo, mode.hi)``.
+
+    Returns ``(time, edge)`` or ``None``.
+    """
+    best: tuple[float, float] | None = None
+    for edge, sign in ((mode.lo, 1.0), (mode.hi, -1.0)):
+        if not math.isfinite(edge):
+            continue
+        s = sign * (vel - edge)
+        if start_edge is not None and edge == start_edge and tau[0] == 0.0:
+            s = s.copy()
+            s[0] = abs(s[0]) + 1e-300
+        limit = best[0] if best else np.inf
+        hit = _first_crossing(seg, tau, s, sign * dvel, sign, edge, limit)
+        if hit is not None and (best is None or hit < best[0]):
+            best = (hit, edge)
+    return best
+
+
+def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0) -> float | None:
+    """First root of ``s = sign (v - edge)`` on grid ``tau`` (``s[0] > 0``; ``ds = s'``)."""
+    if s[0] <= 0:
+        return float(tau[0])
+    neg = np.flatnonzero(s[1:] <= 0)
+    stop = neg[0] if neg.size else tau.size - 1
+    # intervals before the first sign change where two roots are not excluded: s could
+    # reach zero (curvature bound) and s' could vanish (its own curvature bound)
+    if stop and depth < _MAX_DEPTH:
+        ta, tb = tau[:stop], tau[1:stop + 1]
+        h2 = (tb - ta) ** 2 / 8.0
+        low = np.minimum(s[:stop], s[1:stop + 1])
+        flat = (np.sign(ds[:stop]) * np.sign(ds[1:stop + 1]) <= 0)
+        cand = np.flatnonzero(flat | (low <= 0))
+        if cand.size:
+            b2 = seg.bound(ta[cand], tb[cand], 2)[0] * h2[cand]
+            cand = cand[low[cand] <= b2]
+        if cand.size:
+            for i in cand:
+                if tau[i] >= limit:
+                    break
+                sub = np.linspace(tau[i], tau[i + 1], _SUBDIVIDE + 1)
+                ss = sign * (seg.values(sub, 0)[0] - edge)
+                dss = sign * seg.values(sub, 1)[0]
+                ss[0] = s[i]
+                hit = _first_crossing(seg, sub, ss, dss, sign, edge, limit, depth + 1)
+                if hit is not None:
+                    return hit
+    if not neg.size:
+        return None
+    i = stop
+    if tau[i] >= limit:
+        return None
+    return _newton_root(seg, sign, edge, float(tau[i]), float(tau[i + 1]))
+
+
+def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
+              d1: np.ndarray, t0: float) -> None:
+    """Update the running extremes with the segment's values on ``[tau[0], tau[-1]]``."""
+    from suspension_ctrl._roots import bracketed_newton
+
+    q, dq = vals[1:], d1[1:]
+    p = q.shape[0]
+    jmax, jmin = np.argmax(q, axis=1), np.argmin(q, axis=1)
+    rows = np.arange(p)
+    for j_arr, target, tt, better in ((jmax, run.vmax, run.tmax, np.greater),
+                                      (jmin, run.vmin, run.tmin, np.less)):
+        val = q[rows, j_arr]
+        upd = better(val, target[phase_i])
+        target[phase_i, upd] = val[upd]
+        tt[phase_i, upd] = t0 + tau[j_arr[upd]]
+    # interior extremes: sign changes of q'
+    rr, ii = np.nonzero(np.sign(dq[:, :-1]) * np.sign(dq[:, 1:]) < 0)
+    if rr.size:
+        def slope(a, t):
+            return seg.rows(rr[a] + 1, t, 1), seg.rows(rr[a] + 1, t, 2)
+
+        root, _, _, _ = bracketed_newton(
+            slope, tau[ii], tau[ii + 1], dq[rr, ii], dq[rr, ii + 1],
+            step_tol=1e-15, width_tol=4e-16, max_iter=40,
+        )
+        val = seg.rows(rr + 1, root, 0)
+        for sgn, target, tt in ((1.0, run.vmax, run.tmax), (-1.0, run.vmin, run.tmin)):
+            order = np.argsort(sgn * val)  # ascending; last write wins = most extreme
+            for k in order:
+                j = rr[k]
+                if sgn * val[k] > sgn * target[phase_i, j]:
+                    target[phase_i, j] = val[k]
+                    tt[phase_i, j] = t0 + root[k]
+    # intervals without a sign change of q' that could still hide an extreme: q' may
+    # vanish inside (its own curvature bound does not exclude it) and q could exceed
+    # the best value found (q's curvature bound does not exclude that either)
+    if tau.size < 2:
+        return
+    ta, tb = tau[:-1], tau[1:]
+    h2 = ((tb - ta) ** 2 / 8.0)[None, :]
+    no_change = np.sign(dq[:, :-1]) * np.sign(dq[:, 1:]) > 0
+    if not no_change.any():
+        return
+    b3 = seg.bound(ta, tb, 3)[1:] * h2
+    maybe = no_change & (np.minimum(np.abs(dq[:, :-1]), np.abs(dq[:, 1:])) <= b3)
+    if not maybe.any():
+        return
+    # |q''| on [a, b] is at most max(|q''(a)|, |q''(b)|) + M3 (b - a) / 2
+    d2 = np.abs(seg.values(tau, 2)[1:])
+    m2 = np.maximum(d2[:, :-1], d2[:, 1:]) + b3 / h2 * ((tb - ta) / 2.0)[None, :]
+    b2 = m2 * h2 - (_NOISE * seg.scale[1:])[:, None]
+    hi_best, lo_best = run.best()
+    up = np.maximum(q[:, :-1], q[:, 1:]) + b2 > hi_best[:, None]
+    down = np.minimum(q[:, :-1], q[:, 1:]) - b2 < lo_best[:, None]
+    doubt = np.flatnonzero((maybe & (up | down)).any(axis=0))
+    if doubt.size == 0 or (tb[0] - ta[0]) < 1e-9 * max(abs(tau[-1]), 1.0):
+        return
+    for i in doubt:
+        sub = np.linspace(tau[i], tau[i + 1], _SUBDIVIDE + 1)
+        _extremes(run, phase_i, seg, sub, seg.values(sub, 0), seg.values(sub, 1), t0)
+
+
+def _grid(seg, a: float, b: float) -> np.ndarray:
+    h = TWO_PI / max(seg.fastest, 1e-12) / _SAMPLES_PER_PERIOD
+    n = max(int(math.ceil((b - a) / h)), 1)
+    return np.linspace(a, b, n + 1)
+
+
+def run_exact(plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float, *,
+              max_switches: int = 20000) -> tuple[_Run, list[SegmentRecord], list, list]:
+    """Event-driven exact solution; returns the run state, segments and switches."""
+    run = _Run(plant, laws, ratio, max_switches)
+    n = plant.n
+    w = np.zeros(n + 3)
+    w[n] = 1.0  # cos(0)
+    w[n + 2] = 1.0
+    theta = 0.0
+    run.theta = 0.0
+    phase = "during"
+    region = run.choose(phase, w, 0.0, None)
+    start_edge = _edge_at(run.laws[phase], 0.0)
+    segments: list[SegmentRecord] = []
+    switches: list[tuple[float, float]] = []
+    tiny_run = 0
+    while True:
+        mode = run.mode(phase, region)
+        seg = segment(mode, w, ratio)
+        segments.append(SegmentRecord(theta, theta, phase, region, mode.label, w.copy()))
+        phase_i = PHASES.index(phase)
+        local = 0.0
+        chunk_h = TWO_PI / max(seg.fastest, 1e-12) / _SAMPLES_PER_PERIOD * _CHUNK
+        covered_undamped = 0.0
+        exit_hit = None
+        while True:
+            end_local = local + chunk_h
+            if phase == "during":
+                end_local = min(end_local, run.end - theta)
+            tau = _grid(seg, local, end_local)
+            vals = seg.values(tau, 0)
+            d1 = seg.values(tau, 1)
+            hit = _first_exit(seg, tau, vals[0], d1[0], mode,
+                              start_edge if local == 0.0 else None)
+            if hit is not None:
+                t_hit = hit[0]
+                keep = tau < t_hit
+                tail = seg.values(np.array([t_hit]), 0), seg.values(np.array([t_hit]), 1)
+                tau_in = np.append(tau[keep], t_hit)
+                vals_in = np.hstack([vals[:, keep], tail[0]])
+                d1_in = np.hstack([d1[:, keep], tail[1]])
+                _extremes(run, phase_i, seg, tau_in, vals_in, d1_in, theta)
+                exit_hit = hit
+                local = t_hit
+                break
+            _extremes(run, phase_i, seg, tau, vals, d1, theta)
+            local = end_local
+            if phase == "during" and theta + local >= run.end * (1 - 1e-15):
+                break
+            if phase == "after":
+                if _settled(run, seg.state(local)):
+                    break
+                if not mode.damped:
+                    covered_undamped += end_local - tau[0]
+                    if mode.frequencies.size <= 1 and covered_undamped >= (
+                        TWO_PI / max(mode.frequencies.max(initial=1e-12), 1e-12)
+                    ):
+                        break  # periodic with no switch in a whole period
+                    if covered_undamped > 1e4:
+                        raise SimulationError(
+                            "undamped motion after the bump with several frequencies: the "
+                            "exact peak search has no end; add damping"
+                        )
+        w_end = seg.state(local)
+        segments[-1] = SegmentRecord(theta, theta + local, phase, region, mode.label,
+                                     segments[-1].state)
+        theta = theta + local
+        run.theta = theta
+        if exit_hit is None:
+            if phase == "during":
+                # bump's end: switch phase, keep the region (input generator off)
+                w = w_end.copy()
+                w[n] = w[n + 1] = 0.0
+                theta = run.end
+                phase = "after"
+                vel = float(run.mode(phase, region).cw[0] @ w)
+                region = run.choose(phase, w, vel, None)
+                start_edge = _edge_at(run.laws[phase], vel)
+                continue
+            break
+        edge = exit_hit[1]
+        moving = 1.0 if edge == mode.hi else -1.0
+        w = w_end
+        vel = float(mode.cw[0] @ w)
+        switches.append((theta, vel - edge))
+        region = run.choose(phase, w, edge, moving)
+        start_edge = edge
+        tiny_run = tiny_run + 1 if local <= 1e-9 * max(theta, 1.0) else 0
+        if tiny_run > 50:
+            raise ChatteringError(
+                f"switches accumulate near theta = {theta:.12g} (more than 50 within "
+                f"{1e-9 * max(theta, 1.0):.3g}): the damper chatters"
+            )
+        if len(switches) > max_switches:
+            raise SimulationError(f"more than {max_switches} damper switches; stopping")
+        if phase == "after" and _settled(run, w):
+            break
+    return run, segments, switches, []
+
+
+def _edge_at(law: PiecewiseAffine, vel: float) -> float | None:
+    """The breakpoint equal to ``vel``, if any."""
+    on = np.flatnonzero(np.abs(law.edges - vel) <= 1e-12 * max(1.0, abs(vel)))
+    return float(law.edges[on[0]]) if on.size else None
+
+
+def _settled(run: _Run, w: np.ndarray) -> bool:
+    """Whether no later value of any output can exceed the extremes found."""
+    n = run.plant.n
+    x = w[:n]
+    energy = 0.5 * x @ run.plant.energy @ x
+    bound = math.sqrt(max(2.0 * energy, 0.0)) * run.bound_k + run.bound_f
+    hi, lo = run.best()
+    scale = np.maximum(np.abs(hi), np.abs(lo))
+    ok = (bound <= np.minimum(hi, -lo)) | (bound <= 1e-13 * scale) | (scale == 0)
+    return bool(np.all(ok))
+
+
+def _without_null_edges(law: PiecewiseAffine) -> PiecewiseAffine:
+    """A law that exerts no force at all as one region (its breakpoints switch nothing)."""
+    if law.edges.size and not np.any(law.slopes) and not np.any(law.intercepts):
+        return PiecewiseAffine(np.zeros(0), np.zeros(1), np.zeros(1), ("undamped",))
+    return law
+
+
+def _check_laws(laws: dict[str, PiecewiseAffine]) -> None:
+    for law in laws.values():
+        if np.any(law.slopes < 0):
+            raise ParameterError(f"damper coefficients must be >= 0, got {law.slopes.tolist()}")
+
+
+def simulate(plant: Plant, damper: Damper, ratio: float, *, max_switches: int = 20000
+             ) -> HybridResponse:
+    """Exact response of a normalised ``plant`` with ``damper`` over the versed-sine bump.
+
+    Parameters
+    ----------
+    plant : Plant
+        :func:`~suspension_ctrl.hybrid.plants.sdof_plant` or
+        :func:`~suspension_ctrl.hybrid.plants.quarter_car_plant`.
+    damper : damper description
+        See :mod:`suspension_ctrl.hybrid.dampers`; coefficients are damping ratios,
+        velocities over ``wn hb`` (the plant's units). A :class:`ForceLaw` is
+        integrated numerically (:func:`simulate_force_law`).
+    ratio : float
+        ``r = w / wn = tn / tp`` [-], in [1e-3, 1e4].
+    max_switches : int
+        Stop with a :class:`~suspension_ctrl.errors.SimulationError` beyond this many.
+
+    Returns
+    -------
+    HybridResponse
+        Normalised: times ``t/tp``, displacements over ``hb``, velocities over ``wn hb``,
+        accelerations over ``wn^2 hb``.
+
+    Raises
+    ------
+    ChatteringError
+        If switches accumulate or the trajectory is held on a breakpoint.
+    """
+    r = v.positive_scalar("ratio", ratio)
+    v.within("ratio", np.asarray(r), 1e-3, 1e4)
+    if isinstance(damper, ForceLaw):
+        from suspension_ctrl.hybrid.force_law import simulate_force_law
+
+        return simulate_force_law(plant, damper, r)
+    if not hasattr(damper, "characteristic"):
+        raise ParameterError(f"`damper`: not a damper description, got {damper!r}")
+    laws = {k: _without_null_edges(law) for k, law in damper.characteristic().items()}
+    _check_laws(laws)
+    run, segs, switches, _ = run_exact(plant, laws, r, max_switches=max_switches)
+    return _result(plant, run, segs, switches, r, time_scale=r / TWO_PI, time_unit="t/tp",
+                   scales={})
+
+
+def _result(plant, run, segs, switches, r, time_scale, time_unit, scales) -> HybridResponse:
+    names = plant.outputs
+    hi, lo = run.best()
+    imax = np.argmax(run.vmax, axis=0)
+    imin = np.argmin(run.vmin, axis=0)
+    j = np.arange(len(names))
+    tmax = run.tmax[imax, j] * time_scale
+    tmin = run.tmin[imin, j] * time_scale
+    prim = np.maximum(run.vmax[0], -run.vmin[0])
+    resid = np.maximum(run.vmax[1], -run.vmin[1])
+    resid = np.where(np.isfinite(resid), resid, 0.0)
+
+    def d(arr, scale=True):
+        return {k: float(arr[i]) * (scales.get(k, 1.0) if scale else 1.0)
+                for i, k in enumerate(names)}
+
+    return HybridResponse(
+        plant=plant.name, ratio=r, outputs=names, segments=tuple(segs),
+        switch_times=np.array([s[0] for s in switches]) * time_scale,
+        switch_residuals=np.array([s[1] for s in switches]),
+        modes=tuple(f"{s.phase}: {s.label}" for s in segs),
+        maxima=d(hi), minima=d(lo), max_times=d(tmax, False), min_times=d(tmin, False),
+        primary=d(prim), residual=d(resid), time_unit=time_unit, scales=dict(scales),
+        _time_scale=time_scale, _modes=dict(run.modes), _end_theta=run.end,
+    )
