@@ -21,6 +21,16 @@ over ``wn1^2 hb`` with ``wn1^2 = ks kt / ((ks + kt) ms)``, ``ratio`` is ``w / wn
 ``peak_relative_displacement`` is the suspension travel and ``peak_displacement`` the
 sprung mass's.
 
+``suspension-ctrl spectrum --damper jounce-rebound|switched --alpha LIST`` sweeps the
+bi-state dampers (SDOF or quarter car): ``zeta`` is the rebound damping ratio
+(``jounce-rebound``, jounce ``alpha`` times it) or the ratio after the bump
+(``switched``, ``alpha`` times it on the bump); rows carry ``alpha`` and ``switches``
+(the number of damper switches), normalised by the linear system's ``wn``.
+
+``suspension-ctrl limit --ratio R --rattle D --format json`` prints
+``{"ratio", "rattle", "min_peak_acceleration"}``: the least peak acceleration (over
+``wn^2 hb``) that any force between base and mass can achieve with ``|z| <= D hb``.
+
 ``suspension-ctrl peaks --mass M --stiffness K --damping C --height H --length L
 --speed LIST`` prints physical peaks (SI units) at each speed.
 
@@ -108,11 +118,14 @@ def _build_parser() -> _Parser:
                     help="quarter car: unsprung over sprung mass mu/ms (default 0.1)")
     sp.add_argument("--stiffness-ratio", type=float, default=None,
                     help="quarter car: tyre over suspension stiffness kt/ks (default 10)")
-    sp.add_argument("--damper", default="linear", choices=["linear"],
-                    help="damper law (bi-state dampers: not yet available)")
+    sp.add_argument("--damper", default="linear",
+                    choices=["linear", "jounce-rebound", "switched"],
+                    help="damper: linear; jounce-rebound (c_j = alpha c_r, zeta the rebound "
+                    "ratio); switched (c_d = alpha c_a on the bump, zeta the ratio after it)")
     sp.add_argument("--ratio", required=True, help="frequency ratios w/wn: a,b,c or start:stop:n")
     sp.add_argument("--zeta", required=True, help="damping ratios: a,b,c or start:stop:n")
-    sp.add_argument("--alpha", default=None, help="damper ratio (bi-state dampers only)")
+    sp.add_argument("--alpha", default=None,
+                    help="bi-state dampers: ratio of damping coefficients, a,b,c or start:stop:n")
     sp.add_argument(
         "--method",
         default="exact",
@@ -132,18 +145,28 @@ def _build_parser() -> _Parser:
     pk.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
     pk.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table, csv or json")
+
+    lm = sub.add_parser("limit", help="least peak acceleration any damper force can achieve")
+    lm.add_argument("--ratio", type=float, required=True,
+                    help="frequency ratio w/wn = tn/tp of the bump")
+    lm.add_argument("--rattle", type=float, required=True,
+                    help="rattle space: largest |z| allowed, over the bump height hb")
+    lm.add_argument("--format", default="json", choices=["json", "table", "csv"],
+                    help="output format: json (default), table or csv")
     return parser
 
 
 def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
     ratio = parse_list("--ratio", args.ratio)
     zeta = parse_list("--zeta", args.zeta)
-    if args.alpha is not None:
+    if args.alpha is not None and args.damper == "linear":
         raise ParameterError(
             f"`--alpha`: applies only to bi-state dampers, not to --damper {args.damper}"
         )
     _check("--ratio", ratio, lambda a: a > 0, "> 0")
     _check("--zeta", zeta, lambda a: a >= 0, ">= 0")
+    if args.damper != "linear":
+        return _bistate_rows(args, ratio, zeta)
     if args.model == "quarter-car":
         if args.method != "exact":
             raise ParameterError(
@@ -201,6 +224,63 @@ def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
                 }
             )
     return rows
+
+
+def _bistate_rows(args: argparse.Namespace, ratio: np.ndarray, zeta: np.ndarray
+                  ) -> list[dict[str, Any]]:
+    if args.alpha is None:
+        raise ParameterError(f"`--alpha`: required with --damper {args.damper}")
+    alpha = parse_list("--alpha", args.alpha)
+    _check("--alpha", alpha, lambda a: a >= 0, ">= 0")
+    if args.model == "sdof":
+        for opt in ("--mass-ratio", "--stiffness-ratio"):
+            if getattr(args, opt[2:].replace("-", "_")) is not None:
+                raise ParameterError(f"`{opt}`: applies only to --model quarter-car")
+    if args.method not in ("exact", "rk4-thesis"):
+        raise ParameterError(
+            f"`--method`: bi-state dampers have the exact and rk4-thesis methods, "
+            f"got {args.method}"
+        )
+    if args.method == "rk4-thesis":
+        if args.model != "sdof":
+            raise ParameterError("`--method`: rk4-thesis is for --model sdof only")
+        from suspension_ctrl import hybrid
+
+        plant = hybrid.sdof_plant()
+        rows = []
+        for r in ratio:
+            for z in zeta:
+                for a in alpha:
+                    pk = hybrid.rk4_thesis(plant, hybrid.make_damper(args.damper, z, a),
+                                           float(r)).peaks
+                    rows.append({
+                        "model": args.model, "damper": args.damper, "method": args.method,
+                        "ratio": float(r), "zeta": float(z), "alpha": float(a),
+                        **{f"peak_{q}": pk[q] for q in ("acceleration", "displacement",
+                                                         "relative_displacement")},
+                    })
+        return rows
+    from suspension_ctrl import hybrid
+
+    kw = {}
+    if args.model == "quarter-car":
+        kw["mass_ratio"] = 0.1 if args.mass_ratio is None else args.mass_ratio
+        kw["stiffness_ratio"] = 10.0 if args.stiffness_ratio is None else args.stiffness_ratio
+        _check("--mass-ratio", np.array([kw["mass_ratio"]]), lambda a: a > 0, "> 0")
+        _check("--stiffness-ratio", np.array([kw["stiffness_ratio"]]), lambda a: a > 0, "> 0")
+    return hybrid.bistate_spectrum(ratio, zeta, alpha, damper=args.damper, model=args.model,
+                                   **kw).records()
+
+
+def _limit_rows(args: argparse.Namespace) -> dict[str, Any]:
+    from suspension_ctrl.limit import normalised_limit
+
+    _check("--ratio", np.array([args.ratio]), lambda a: a > 0, "> 0")
+    _check("--rattle", np.array([args.rattle]), lambda a: a > 0, "> 0")
+    value = normalised_limit(args.ratio, args.rattle)
+    value = getattr(value, "min_peak_acceleration", value)
+    return {"ratio": float(args.ratio), "rattle": float(args.rattle),
+            "min_peak_acceleration": float(value)}
 
 
 def _check(name: str, arr: np.ndarray, ok, rule: str) -> None:
@@ -271,9 +351,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
         if args.command == "spectrum":
             rows = _spectrum_rows(args)
+        elif args.command == "limit":
+            row = _limit_rows(args)
+            rows = [row]
         else:
             rows = _peaks_rows(args)
-        text = _format(rows, args.format)
+        if args.command == "limit" and args.format == "json":
+            text = json.dumps(row, indent=2, allow_nan=False)
+        else:
+            text = _format(rows, args.format)
     except (_UsageError, ParameterError, SimulationError) as exc:
         msg = str(exc).replace("\n", " ")
         print(f"{PROG}: error: {msg}", file=sys.stderr)

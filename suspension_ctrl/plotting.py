@@ -17,6 +17,7 @@ _AXIS_LABELS = {
     "ratio": r"frequency ratio $\omega/\omega_n = t_n/t_p$",
     "period_ratio": r"duration ratio $t_p/t_n$",
     "zeta": r"damping ratio $\zeta$",
+    "alpha": r"ratio of damping coefficients $\alpha$",
 }
 _QUANTITY_LABELS = {
     "acceleration": r"peak acceleration $|\ddot x|_{max}/(\omega_n^2 h_b)$",
@@ -61,7 +62,8 @@ def plot_spectrum(
         ``relative_velocity``, or a force: ``spring_force``, ``damper_force``,
         ``transmitted_force``.
     x : str
-        Horizontal axis: ``ratio`` (``w/wn``), ``period_ratio`` (``tp/tn``) or ``zeta``.
+        Horizontal axis: ``ratio`` (``w/wn``), ``period_ratio`` (``tp/tn``), ``zeta`` or
+        (bi-state spectra) ``alpha``.
     ax : matplotlib.axes.Axes, optional
         Axes to draw on; a new figure if omitted.
     part : str
@@ -81,21 +83,28 @@ def plot_spectrum(
         raise ParameterError(f"`quantity`/`part`: no variable {name!r} in this spectrum")
     if x not in _AXIS_LABELS:
         raise ParameterError(f"`x`: must be one of {', '.join(_AXIS_LABELS)}, got {x!r}")
-    other = "zeta" if x in ("ratio", "period_ratio") else "ratio"
-    if ds[x].ndim != 1 or ds[other].ndim != 1:
+    along = "ratio" if x == "period_ratio" else x
+    if along not in ds[name].dims:
+        raise ParameterError(f"`x`: {x!r} is not a dimension of this spectrum")
+    rest = [d for d in ds[name].dims if d != along]
+    other = next((d for d in rest if ds.sizes[d] > 1), rest[0] if rest else None)
+    extra = [d for d in rest if d != other and ds.sizes[d] > 1]
+    if extra:
         raise ParameterError(
-            f"`x`: the spectrum must keep both `ratio` and `zeta` as dimensions to plot "
-            f"against {x!r} (select with a list, e.g. .sel(zeta=[0.3]))"
+            f"`x`: select single values of {', '.join(extra)} first to plot against {x!r} "
+            f"(e.g. .sel({extra[0]}={ds[extra[0]].values[0]:g}))"
         )
+    data = ds[name].squeeze([d for d in rest if d != other], drop=True)
     ax = _axes(ax)
     xs = ds[x].values
-    for val in ds[other].values:
-        ys = ds[name].sel({other: val}).values
-        label = rf"$\zeta$ = {val:g}" if other == "zeta" else rf"$\omega/\omega_n$ = {val:g}"
+    symbols = {"zeta": r"$\zeta$", "ratio": r"$\omega/\omega_n$", "alpha": r"$\alpha$"}
+    for val in (ds[other].values if other else [None]):
+        ys = (data.sel({other: val}) if other else data).values
+        label = None if other is None else f"{symbols.get(other, other)} = {val:g}"
         order = np.argsort(xs)
         ax.plot(xs[order], ys[order], label=label, **kwargs)
     if logx is None:
-        logx = x != "zeta"
+        logx = x in ("ratio", "period_ratio")
     if logx:
         ax.set_xscale("log")
     label = _QUANTITY_LABELS.get(quantity, quantity)

@@ -102,20 +102,28 @@ class ShockSpectrum:
             keys += [f"{part}_{q}" for part in ("primary", "residual", "peak_time",
                                                 "primary_time", "residual_time")
                      if f"{part}_{q}" in ds]
-        columns = {k: ds[k].transpose("ratio", "zeta").values for k in keys}
+        if "switches" in ds:
+            keys.append("switches")
+        dims = [d for d in ("ratio", "zeta", "alpha") if d in ds.dims]
+        columns = {k: ds[k].transpose(*dims).values for k in keys}
         fixed = {k: float(val) for k, val in ds.attrs.items()
                  if k in ("mass_ratio", "stiffness_ratio")}
+        coords = {d: ds[d].values for d in dims}
         rows = []
-        for i, r in enumerate(ds["ratio"].values):
-            for j, z in enumerate(ds["zeta"].values):
-                row: dict[str, Any] = {
-                    "model": self.model, "damper": self.damper, "method": self.method,
-                    "ratio": float(r), "zeta": float(z), "alpha": None, **fixed,
-                }
-                for k in keys:
-                    val = float(columns[k][i, j])
-                    row[k] = val if math.isfinite(val) else None
-                rows.append(row)
+        for idx in np.ndindex(*(coords[d].size for d in dims)):
+            at = {d: float(coords[d][i]) for d, i in zip(dims, idx, strict=True)}
+            row: dict[str, Any] = {
+                "model": self.model, "damper": self.damper, "method": self.method,
+                "ratio": at["ratio"], "zeta": at["zeta"], "alpha": at.get("alpha"), **fixed,
+            }
+            for k in keys:
+                val = columns[k][idx]
+                if k == "switches":
+                    row[k] = int(val)
+                    continue
+                val = float(val)
+                row[k] = val if math.isfinite(val) else None
+            rows.append(row)
         return rows
 
     def plot(

@@ -26,9 +26,21 @@ from suspension_ctrl.hybrid.integrate import (
     SegmentRecord,
     simulate,
 )
+from suspension_ctrl.hybrid.numerical import (
+    SampledHybridResponse,
+    rk4_thesis,
+    simulate_force_law,
+)
 from suspension_ctrl.hybrid.plants import Plant, quarter_car_plant, sdof_plant
+from suspension_ctrl.hybrid.study import (
+    DAMPER_KINDS,
+    bistate_spectrum,
+    bump_response,
+    make_damper,
+)
 
 __all__ = [
+    "DAMPER_KINDS",
     "ChatteringError",
     "ForceLaw",
     "HybridResponse",
@@ -37,9 +49,15 @@ __all__ = [
     "PiecewiseAffine",
     "PiecewiseLinearDamper",
     "Plant",
+    "SampledHybridResponse",
     "SegmentRecord",
     "SwitchedAtBump",
+    "bistate_spectrum",
+    "bump_response",
+    "make_damper",
     "quarter_car_plant",
+    "rk4_thesis",
     "sdof_plant",
     "simulate",
+    "simulate_force_law",
 ]

@@ -326,9 +326,18 @@ def _newton_root(seg, sign: float, edge: float, a: float, b: float) -> float:
         if not (lo < step < hi):
             step = 0.5 * (lo + hi)
         if abs(step - t) <= 2e-16 * max(abs(t), 1.0) or hi - lo <= 4e-16 * max(abs(t), 1.0):
-            return hi
+            return _exit_side(seg, idx, sign, edge, max(step, lo), hi)
         t = step
-    return hi
+    return _exit_side(seg, idx, sign, edge, t, hi)
+
+
+def _exit_side(seg, idx, sign: float, edge: float, t: float, hi: float) -> float:
+    """The first float at or after ``t`` (up to ``hi``) where ``sign (v - edge) <= 0``."""
+    for _ in range(4):
+        if t >= hi or sign * (seg.rows(idx, np.array([t]), 0)[0] - edge) <= 0:
+            return min(t, hi)
+        t = float(np.nextafter(t, np.inf))
+    return t
 
 
 def _first_exit(seg, tau: np.ndarray, vel: np.ndarray, dvel: np.ndarray, mode: Mode,
@@ -609,7 +618,8 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, max_switches: int = 
     -------
     HybridResponse
         Normalised: times ``t/tp``, displacements over ``hb``, velocities over ``wn hb``,
-        accelerations over ``wn^2 hb``.
+        accelerations over ``wn^2 hb``. For a :class:`ForceLaw`, a
+        :class:`~suspension_ctrl.hybrid.numerical.SampledHybridResponse`.
 
     Raises
     ------
@@ -619,7 +629,7 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, max_switches: int = 
     r = v.positive_scalar("ratio", ratio)
     v.within("ratio", np.asarray(r), 1e-3, 1e4)
     if isinstance(damper, ForceLaw):
-        from suspension_ctrl.hybrid.force_law import simulate_force_law
+        from suspension_ctrl.hybrid.numerical import simulate_force_law
 
         return simulate_force_law(plant, damper, r)
     if not hasattr(damper, "characteristic"):
