@@ -20,33 +20,40 @@ each time grid ``0 = t_0 < ... < t_N = T`` (spacing ``h``), so that the answer i
 *bracketed*, not just approximated:
 
 * **Upper bound** (a design that really works). The acceleration is piecewise constant,
-  ``a = alpha_i`` on ``(t_{i-1}, t_i)``; velocity and displacement at the nodes follow by
-  exact double integration, ``v_i = v_{i-1} + h alpha_i``,
-  ``x_i = x_{i-1} + h v_{i-1} + h^2 alpha_i / 2``, and ``y`` is evaluated exactly at the
-  nodes. Between two nodes ``z`` lies within ``sup(-z'')_+ h^2/8`` above (and
-  ``sup(z'')_+ h^2/8`` below) the chord through its node values, and ``z'' = alpha_i - y''``
-  with ``y''`` bounded on each interval by the base motion; the node constraints are
-  tightened by that amount (linear in ``alpha_i``), so the optimal history keeps
-  ``|z(t)| <= D`` at *every* instant, not only at the nodes. Its peak ``U`` is achievable,
-  hence ``U >= A``. Where the optimum rides the constraint (``alpha_i ~ y''``) the
-  tightening is ``O(h^3)``; where ``z`` touches ``+-D`` it is ``O(h^2)``.
+  ``a = alpha_i`` on ``(t_{i-1}, t_i)``; velocity and displacement follow by exact double
+  integration, ``v_i = v_{i-1} + h alpha_i``, ``x_i = x_{i-1} + h v_{i-1} + h^2 alpha_i/2``
+  (and ``x`` at the interval mid-points likewise), and ``y`` is evaluated exactly. ``|z|
+  <= D`` is imposed at the nodes *and* the mid-points. Between two such points ``z`` lies
+  at most ``sup(-z'')_+ (h/2)^2/8`` above (``sup(z'')_+ (h/2)^2/8`` below) the chord
+  through its values, with ``z'' = alpha_i - y''`` and ``y''`` bounded on each interval by
+  the base motion; the point constraints are tightened by that amount (linear in
+  ``alpha_i``). The optimal history therefore keeps ``|z(t)| <= D`` at *every* instant,
+  so its peak ``U`` is achievable: ``U >= A``. (The vertex of each parabola is thus
+  handled by this rigorous tightening rather than by refinement alone.) Where the optimum
+  rides the constraint (``alpha_i ~ y''``) the tightening is ``O(h^3)``; where ``z``
+  touches ``+-D`` it is ``O(h^2)``.
 * **Lower bound** (a relaxation). With ``|a| <= A`` on an interval the pairs
   ``(Delta v / h, (Delta x - h v_{i-1}) / h^2) = (alpha, alpha/2 + gamma)`` reachable by
   *any* control form the convex set ``|gamma| <= (A - alpha^2/A)/4`` (its boundary is
-  bang-bang with one switch). Replacing that set by five of its tangent planes and
-  imposing ``|z| <= D`` only at the nodes gives an LP whose value ``L`` is below the value
-  of the continuous problem. In the automatic-horizon mode the terminal condition is also
-  dropped, so ``L`` bounds the infinite-horizon problem, whatever ``T``.
+  bang-bang with one switch); its tangent planes at ``alpha = -A, 0, A`` replace it.
+  ``|z| <= D`` is imposed at the nodes, and, half an interval after and before each
+  node, on the Taylor bounds ``z_k +- z'_k s - (A + max y'') s^2/2 <= z <= z_k +-
+  z'_k s + (A - min y'') s^2/2`` that every admissible history obeys (these catch a
+  touch of ``+-D`` between nodes). The value ``L`` of this LP is below that of the continuous
+  problem. In the automatic-horizon mode the terminal condition is also dropped, so
+  ``L`` bounds the infinite-horizon problem, whatever ``T``.
 
 Piecewise-constant (not piecewise-linear) acceleration is used because optimal
 minimax-acceleration histories are bang-bang with jumps (at ``t = 0``, at switching
 times, at the end of the bump), which a piecewise-constant history represents without
 smearing, and because its peak is exactly ``max |alpha_i|``. The result is reported as
 the midpoint ``(L + U)/2`` with ``error_estimate = (U - L)/2``, a guaranteed bound on
-the discretisation error (up to the LP solver's feasibility tolerance, about ``1e-7``
-in the problem's natural units). Both bounds converge as ``O(h^2)``; ``N`` is doubled
-(or quadrupled, when the observed gap predicts it) until
-``(U - L)/2 <= max(tol * (L + U)/2, atol)``.
+the discretisation error (up to the LP solver's feasibility tolerance, ``1e-10`` of the
+base's length scale, e.g. ``hb``). Both bounds converge as ``O(h^2)``, irregularly from
+one grid to the next (the nodes move relative to the instants where ``z`` touches
+``+-D``); ``N`` is doubled (or quadrupled, when the observed gap predicts it) until
+``(U - L)/2 <= max(tol * (L + U)/2, atol)``. No Richardson extrapolation is applied:
+the irregular convergence would make its error unknown, while the bracket's is not.
 
 The horizon: the answer can only decrease with a longer horizon. Starting from the base
 motion's :meth:`BaseMotion.horizon_hint`, the part of the horizon after the base motion
@@ -95,7 +102,7 @@ __all__ = [
 ]
 
 #: Parameters ``u = alpha/A`` of the tangent planes of the reachable set (lower bound).
-_TANGENTS = np.linspace(-1.0, 1.0, 5)
+_TANGENTS = np.array([-1.0, 0.0, 1.0])
 #: Intervals per characteristic time on the first (coarsest) grid.
 _COARSE_PER_UNIT = 32
 #: Most horizon doublings tried before giving up.
@@ -462,10 +469,6 @@ class _Problem:
     @property
     def d(self) -> float:
         return self.rattle / self.lam
-
-    @property
-    def settle(self) -> float:
-        return self.base.settle_time / self.tau
 
     def y(self, s: np.ndarray) -> np.ndarray:
         return self.base.displacement(s * self.tau) / self.lam

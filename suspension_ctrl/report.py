@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl import exact, simulate
+from suspension_ctrl import exact, report_bistate, simulate
 from suspension_ctrl.spectra import shock_spectrum
 
 
@@ -764,7 +764,7 @@ def section_quarter_car(rep: Report) -> None:
 
 def section_claims(rep: Report) -> None:
     """The table of claims."""
-    rep.add("## Claims of chapters 2-3.4 beside the exact numbers\n")
+    rep.add("## Claims of the reference beside the exact numbers\n")
     lines = [
         "| section | claim | reference | exact (this project) | verdict |",
         "|---|---|---|---|---|",
@@ -781,6 +781,8 @@ SECTIONS: list[Callable[[Report], None]] = [
     section_forces,
     section_approximations,
     section_quarter_car,
+    report_bistate.section_bistate,
+    report_bistate.section_limit,
 ]
 
 
@@ -795,7 +797,8 @@ def build(output: Path) -> Path:
     rep.add("# suspension_ctrl: shock response of a suspension crossing a bump\n")
     rep.add(
         "Exact results for the base-excited SDOF and the quarter car over a versed-sine "
-        "bump (reference chapters 2-3). Normalisation: `r = w/wn = tn/tp`, accelerations over "
+        "bump (reference chapters 2-3), with bi-state dampers (chapter 5) and the limit no "
+        "damper can beat. Normalisation: `r = w/wn = tn/tp`, accelerations over "
         "`wn^2 hb`, displacements over `hb`, time over `tp`. Peaks are maxima over all "
         "time from the extrema of the closed form, never read off a time grid.\n"
     )

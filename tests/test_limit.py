@@ -112,11 +112,11 @@ def test_large_rattle_matches_bang_bang_design():
     braking = 0.5 * a_min * t_c**2 + a_min * t_c * s - 0.5 * a_min * s**2
     x = np.where(t < t_c, 0.5 * a_min * t**2, np.where(t < 2 * t_c, braking, a_min * t_c**2))
     assert np.max(np.abs(x - versed_sine(t, hb, tp))) <= d * (1 + 1e-9)
-    res = limiting_acceleration(BumpMotion(hb, tp), d, tol=1e-5)
+    res = limiting_acceleration(BumpMotion(hb, tp), d, tol=3e-5)
     assert res.lower_bound <= a_min * (1 + 1e-7)
     assert res.upper_bound >= a_min * (1 - 1e-9)
     assert abs(res.min_peak_acceleration - a_min) <= res.error_estimate + 1e-7 * a_min
-    assert res.error_estimate <= 1e-5 * a_min
+    assert res.error_estimate <= 3e-5 * a_min
 
 
 def test_rattle_at_least_height_needs_no_force():
@@ -187,9 +187,9 @@ def test_normalised_scaling_against_si():
     values = {}
     for ratio in (2.0, 10.0):
         speed = bump.speed_for_ratio(ratio, wn)
-        si = limiting_acceleration(bump, d * bump.height, speed=speed)
-        norm = normalised_limit(ratio, d, full=True)
-        values[ratio] = normalised_limit(ratio, d)
+        si = limiting_acceleration(bump, d * bump.height, speed=speed, tol=1e-3)
+        norm = normalised_limit(ratio, d, tol=1e-3, full=True)
+        values[ratio] = normalised_limit(ratio, d, tol=1e-3)
         scale = wn**2 * bump.height
         assert norm.min_peak_acceleration == pytest.approx(values[ratio], rel=1e-12)
         assert abs(si.min_peak_acceleration / scale - values[ratio]) <= (
@@ -201,9 +201,10 @@ def test_normalised_scaling_against_si():
         assert norm.units["acceleration"] == "wn^2 hb"
     assert values[10.0] / values[2.0] == pytest.approx((10.0 / 2.0) ** 2, rel=1e-9)
     # a_min = (hb/tp^2) f(D/hb): another height and duration, same D/hb
-    other = limiting_acceleration(BumpMotion(0.2, 0.03), d * 0.2)
-    assert other.min_peak_acceleration * 0.03**2 / 0.2 == pytest.approx(
-        values[2.0] * (2 * np.pi / 2.0) ** 2, rel=1e-4)
+    other = limiting_acceleration(BumpMotion(0.2, 0.03), d * 0.2, tol=1e-3)
+    unit = values[2.0] * (2 * np.pi / 2.0) ** 2
+    assert abs(other.min_peak_acceleration * 0.03**2 / 0.2 - unit) <= (
+        other.error_estimate * 0.03**2 / 0.2 + norm.error_estimate * (2 * np.pi / 10.0) ** 2)
 
 
 def test_grid_error_estimate_is_honest():

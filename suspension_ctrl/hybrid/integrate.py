@@ -52,6 +52,8 @@ _CHUNK = 96
 _SUBDIVIDE = 8
 _MAX_DEPTH = 8
 _NEWTON_ITER = 60
+#: Most interval refinements of the peak search in one run.
+_SUBDIVISION_BUDGET = 200_000
 #: Differences below this fraction of a row's terms are rounding, not a larger extreme.
 _NOISE = 1e-13
 
@@ -98,11 +100,17 @@ class HybridResponse:
     modes : tuple of str
         Label of each segment's mode, ``"<phase>: <region>"``.
     maxima, minima : dict of str to float
-        Largest and smallest value of each output over all ``t >= 0``.
+        Largest and smallest value of each output over the run. The run stops once
+        no later ``|q|`` can exceed the output's peak (:attr:`peaks`, exact over all
+        ``t >= 0``) nor its residual peak (:attr:`residual`, unless that is below 1e-9
+        of the peak); an extreme smaller than ``settle_bound`` could still be exceeded
+        later.
     max_times, min_times : dict of str to float
         When they occur, in the result's time unit.
     primary, residual : dict of str to float
         Largest ``|q|`` during and after the bump.
+    settle_bound : dict of str to float
+        Bound on every later ``|q|`` when the run stopped (from the stored energy).
     time_unit : str
         ``"t/tp"`` for normalised results, ``"s"`` for physical ones.
     scales : dict of str to float
@@ -122,6 +130,7 @@ class HybridResponse:
     min_times: dict[str, float]
     primary: dict[str, float]
     residual: dict[str, float]
+    settle_bound: dict[str, float] = field(default_factory=dict)
     time_unit: str = "t/tp"
     scales: dict[str, float] = field(default_factory=dict)
     _time_scale: float = 1.0
@@ -236,6 +245,8 @@ class _Run:
         self.modes: dict[tuple[str, int], Mode] = {}
         self.max_switches = max_switches
         self.theta = 0.0
+        self.settle_bound = np.full(len(plant.outputs), np.inf)
+        self.subdivisions = 0
         p = len(plant.outputs)
         self.vmax = np.full((2, p), -np.inf)
         self.vmin = np.full((2, p), np.inf)
@@ -454,6 +465,12 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     doubt = np.flatnonzero((maybe & (up | down)).any(axis=0))
     if doubt.size == 0 or (tb[0] - ta[0]) < 1e-9 * max(abs(tau[-1]), 1.0):
         return
+    run.subdivisions += doubt.size
+    if run.subdivisions > _SUBDIVISION_BUDGET:
+        raise SimulationError(
+            f"the exact peak search near theta = {t0 + tau[0]:.6g} needed more than "
+            f"{_SUBDIVISION_BUDGET} refinements; the model is outside what the search handles"
+        )
     for i in doubt:
         sub = np.linspace(tau[i], tau[i + 1], _SUBDIVIDE + 1)
         _extremes(run, phase_i, seg, sub, seg.values(sub, 0), seg.values(sub, 1), t0)
@@ -522,6 +539,7 @@ def run_exact(plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float, *,
                     if mode.frequencies.size <= 1 and covered_undamped >= (
                         TWO_PI / max(mode.frequencies.max(initial=1e-12), 1e-12)
                     ):
+                        run.settle_bound = np.zeros(len(plant.outputs))
                         break  # periodic with no switch in a whole period
                     if covered_undamped > 1e4:
                         raise SimulationError(
@@ -578,9 +596,11 @@ def _settled(run: _Run, w: np.ndarray) -> bool:
     energy = 0.5 * x @ run.plant.energy @ x
     bound = math.sqrt(max(2.0 * energy, 0.0)) * run.bound_k + run.bound_f
     hi, lo = run.best()
-    scale = np.maximum(np.abs(hi), np.abs(lo))
-    ok = (bound <= np.minimum(hi, -lo)) | (bound <= 1e-13 * scale) | (scale == 0)
-    return bool(np.all(ok))
+    peak = np.maximum(np.abs(hi), np.abs(lo))
+    resid = np.maximum(run.vmax[1], -run.vmin[1])
+    run.settle_bound = bound
+    # the peak and the residual peak (unless below 1e-9 of the peak) are then final
+    return bool(np.all(bound <= np.maximum(resid, 1e-9 * peak)))
 
 
 def _without_null_edges(law: PiecewiseAffine) -> PiecewiseAffine:
@@ -663,6 +683,7 @@ def _result(plant, run, segs, switches, r, time_scale, time_unit, scales) -> Hyb
         switch_residuals=np.array([s[1] for s in switches]),
         modes=tuple(f"{s.phase}: {s.label}" for s in segs),
         maxima=d(hi), minima=d(lo), max_times=d(tmax, False), min_times=d(tmin, False),
-        primary=d(prim), residual=d(resid), time_unit=time_unit, scales=dict(scales),
+        primary=d(prim), residual=d(resid), settle_bound=d(run.settle_bound),
+        time_unit=time_unit, scales=dict(scales),
         _time_scale=time_scale, _modes=dict(run.modes), _end_theta=run.end,
     )

@@ -210,52 +210,92 @@ class ModalSegment:
 
 
 class ExpmSegment:
-    """Matrix-exponential solution of a mode from augmented state ``w0``."""
+    """Matrix-exponential solution of a mode from augmented state ``w0``.
+
+    The states on a uniform grid ``tau_i = i h`` come from stepping with ``expm(M h)``;
+    between grid points ``w(tau_i + d) = sum_k d^k M^k w_i / k!``, summed to rounding
+    (``|M d| <= 1/4``), so any time and any derivative costs a few array operations.
+    """
+
+    _TERMS = 24
 
     def __init__(self, mode: Mode, w0: np.ndarray, ratio: float) -> None:
         self.m = mode.m
         self.cw = mode.cw
-        self.w0 = w0
+        self.w0 = np.asarray(w0, float)
         self.norm = float(np.linalg.norm(mode.m, 2))
-        self._rows = [mode.cw]
-        for _ in range(3):
-            self._rows.append(self._rows[-1] @ mode.m)
         self.scale = np.linalg.norm(mode.cw, axis=1) * float(np.linalg.norm(w0))
-        self.fastest = float(np.max(np.abs(np.linalg.eigvals(mode.m))))
-        self.fastest = max(self.fastest, 1e-3)
+        self.fastest = max(float(np.max(np.abs(np.linalg.eigvals(mode.m)))), 1e-3)
+        self.h = min(2.0 * np.pi / self.fastest / 12.0, 0.5 / max(self.norm, 1e-12))
+        self.fastest = 2.0 * np.pi / (12.0 * self.h)  # the searches' grids use h
+        self._step = expm(self.m * self.h)
+        self._grid = np.empty((self.w0.size, 64))
+        self._grid[:, 0] = self.w0
+        self._filled = 1
+        k = self._TERMS + 4
+        self._mpow = [np.eye(self.m.shape[0])]
+        for _ in range(k):
+            self._mpow.append(self._mpow[-1] @ self.m)
+        # rows of Cw M^j, j = 0 .. TERMS + 3
+        self._crow = np.stack([self.cw @ p for p in self._mpow])
+        self._fact = np.cumprod(np.r_[1.0, np.arange(1, self._TERMS)])
+        self._row_norm = np.linalg.norm(self._crow[:4], axis=2)
 
-    def _states(self, tau: np.ndarray) -> np.ndarray:
+    def _states_at(self, idx: np.ndarray) -> np.ndarray:
+        need = int(idx.max()) + 1 if idx.size else 0
+        if need > self._grid.shape[1]:
+            grown = np.empty((self._grid.shape[0], max(2 * self._grid.shape[1], need)))
+            grown[:, :self._filled] = self._grid[:, :self._filled]
+            self._grid = grown
+        for i in range(self._filled, need):
+            self._grid[:, i] = self._step @ self._grid[:, i - 1]
+        self._filled = max(self._filled, need)
+        return self._grid[:, idx]
+
+    def _split(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         tau = np.asarray(tau, float)
-        out = np.empty((self.w0.size, tau.size))
-        if tau.size > 2 and np.allclose(np.diff(tau), tau[1] - tau[0], rtol=1e-12, atol=0):
-            step = expm(self.m * (tau[1] - tau[0]))
-            w = expm(self.m * tau[0]) @ self.w0
-            for i in range(tau.size):
-                out[:, i] = w
-                w = step @ w
-            return out
-        for i, t in enumerate(tau):
-            out[:, i] = expm(self.m * t) @ self.w0
-        return out
+        idx = np.maximum(np.rint(tau / self.h).astype(int), 0)
+        return idx, tau - idx * self.h
+
+    def _coef(self, d: np.ndarray) -> np.ndarray:
+        return d[None, :] ** np.arange(self._TERMS)[:, None] / self._fact[:, None]
 
     def values(self, tau: np.ndarray, order: int = 0) -> np.ndarray:
         """Derivative ``order`` (0-3) of every row at local times ``tau``."""
-        return self._rows[order] @ self._states(tau)
+        idx, d = self._split(tau)
+        w = self._states_at(idx)  # (n+3, T)
+        coef = self._coef(d)  # (K, T)
+        rows = self._crow[order:order + self._TERMS]  # (K, p, n+3)
+        return np.einsum("kpn,nt,kt->pt", rows, w, coef)
 
     def rows(self, idx: np.ndarray, tau: np.ndarray, order: int) -> np.ndarray:
         """Derivative ``order`` of row ``idx[i]`` at ``tau[i]``."""
-        w = self._states(tau)
-        return np.einsum("ij,ji->i", self._rows[order][idx], w)
+        gi, d = self._split(tau)
+        w = self._states_at(gi)
+        coef = self._coef(d)
+        rows = self._crow[order:order + self._TERMS][:, idx, :]  # (K, T, n+3)
+        return np.einsum("ktn,nt,kt->t", rows, w, coef)
 
     def bound(self, ta: np.ndarray, tb: np.ndarray, order: int = 2) -> np.ndarray:
-        """Bound on ``|q^(order)|`` (order <= 3) of every row over each ``[ta, tb]``."""
-        wa = np.linalg.norm(self._states(ta), axis=0)
-        grow = np.exp(self.norm * (tb - ta))
-        return np.linalg.norm(self._rows[order], axis=1)[:, None] * (wa * grow)[None, :]
+        """Bound on ``|q^(order)|`` (order <= 3) of every row over each ``[ta, tb]``.
+
+        From the Taylor series about the grid point nearest ``ta``: the sum of the
+        magnitudes of its terms at the largest distance reached in the interval.
+        """
+        ta = np.asarray(ta, float)
+        tb = np.asarray(tb, float)
+        idx, d = self._split(ta)
+        dmax = np.maximum(np.abs(d), np.abs(d + (tb - ta)))
+        w = self._states_at(idx)
+        terms = np.abs(np.einsum("kpn,nt->kpt", self._crow[order:order + self._TERMS], w))
+        return np.einsum("kpt,kt->pt", terms, self._coef(dmax))
 
     def state(self, tau: float) -> np.ndarray:
         """Augmented state at local time ``tau``."""
-        return expm(self.m * tau) @ self.w0
+        idx, d = self._split(np.array([tau]))
+        w = self._states_at(idx)[:, 0]
+        coef = self._coef(d)[:, 0]
+        return np.einsum("knm,m,k->n", np.stack(self._mpow[:self._TERMS]), w, coef)
 
     def undamped_range(self) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
         raise NotImplementedError

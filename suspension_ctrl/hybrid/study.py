@@ -130,6 +130,7 @@ def bump_response(system: SDOF | QuarterCar, damper: Damper, bump: VersedSineBum
         min_times={k: x / res._time_scale * tscale for k, x in res.min_times.items()},
         primary={k: x * scales[k] for k, x in res.primary.items()},
         residual={k: x * scales[k] for k, x in res.residual.items()},
+        settle_bound={k: x * scales[k] for k, x in res.settle_bound.items()},
         time_unit="s", scales=scales, _time_scale=tscale, _modes=res._modes,
         _end_theta=res._end_theta,
     )
