@@ -58,6 +58,10 @@ _SUBDIVISION_BUDGET = 200_000
 _NOISE = 1e-13
 
 
+#: Modes shared between runs (sweeps rebuild the same matrices otherwise); read-only.
+_MODE_CACHE: dict[tuple, Mode] = {}
+
+
 class ChatteringError(SimulationError):
     """Switches accumulate in finite time (or the trajectory slides on a breakpoint)."""
 
@@ -149,6 +153,11 @@ class HybridResponse:
                 for k in self.outputs}
 
     @property
+    def run_end(self) -> float:
+        """End of the exact solution in the result's time unit (see ``until``)."""
+        return self.segments[-1].end * self._time_scale
+
+    @property
     def bump_end(self) -> float:
         """The bump's end in the result's time unit."""
         return self._end_theta * self._time_scale
@@ -156,11 +165,16 @@ class HybridResponse:
     def evaluate(self, time: np.ndarray) -> dict[str, np.ndarray]:
         """Every output at ``time`` (the result's unit), exactly, from the segments.
 
-        Times beyond the last segment (the run stops once the peaks are settled) are
-        continued in the last mode.
+        Times must lie within the run (up to :attr:`run_end`).
         """
         t = v.as_float_array("time", time)
         theta = np.atleast_1d(t) / self._time_scale
+        if theta.size and theta.max() > self.segments[-1].end * (1 + 1e-12):
+            raise ParameterError(
+                f"`time`: the run ends at {self.run_end:.6g} {self.time_unit} (its peaks were "
+                f"settled there), got {float(np.max(t)):.6g}; simulate with "
+                "`until=` to continue the exact solution further"
+            )
         out = np.zeros((len(self.outputs), theta.size))
         starts = np.array([s.start for s in self.segments])
         which = np.clip(np.searchsorted(starts, theta, side="right") - 1, 0, None)
@@ -190,8 +204,7 @@ class HybridResponse:
         if ax is None:
             _, ax = plt.subplots()
         if time is None:
-            end = max(self.segments[-1].start, self._end_theta * 4) * self._time_scale
-            time = np.linspace(0.0, end, 2000)
+            time = np.linspace(0.0, self.run_end, 2000)
         data = self.evaluate(time)
         for name in outputs:
             if name not in data:
@@ -246,6 +259,8 @@ class _Run:
         self.max_switches = max_switches
         self.theta = 0.0
         self.settle_bound = np.full(len(plant.outputs), np.inf)
+        self.plant_key = hash((plant.name, *(np.asarray(m).tobytes() for m in (
+            plant.a, plant.bu, plant.e, plant.g, plant.h, plant.c, plant.d, plant.cf))))
         self.subdivisions = 0
         p = len(plant.outputs)
         self.vmax = np.full((2, p), -np.inf)
@@ -262,7 +277,17 @@ class _Run:
     def mode(self, phase: str, region: int) -> Mode:
         key = (phase, region)
         if key not in self.modes:
-            self.modes[key] = build_mode(self.plant, self.laws[phase], phase, region, self.r)
+            law = self.laws[phase]
+            shared = (self.plant_key, phase, float(law.slopes[region]),
+                      float(law.intercepts[region]), *law.bounds(region), law.labels[region],
+                      self.r if phase == "during" else None)
+            mode = _MODE_CACHE.get(shared)
+            if mode is None:
+                if len(_MODE_CACHE) > 4096:
+                    _MODE_CACHE.clear()
+                mode = build_mode(self.plant, law, phase, region, self.r)
+                _MODE_CACHE[shared] = mode
+            self.modes[key] = mode
         return self.modes[key]
 
     def choose(self, phase: str, w: np.ndarray, vel: float, moving: float | None) -> int:
@@ -362,18 +387,28 @@ def _first_exit(seg, tau: np.ndarray, vel: np.ndarray, dvel: np.ndarray, mode: M
         if not math.isfinite(edge):
             continue
         s = sign * (vel - edge)
+        floor = 0.0
         if start_edge is not None and edge == start_edge and tau[0] == 0.0:
-            s = s.copy()
-            s[0] = abs(s[0]) + 1e-300
+            floor = _NOISE * max(float(seg.scale[0]), abs(edge))
         limit = best[0] if best else np.inf
-        hit = _first_crossing(seg, tau, s, sign * dvel, sign, edge, limit)
+        hit = _first_crossing(seg, tau, s, sign * dvel, sign, edge, limit, floor=floor)
         if hit is not None and (best is None or hit < best[0]):
             best = (hit, edge)
     return best
 
 
-def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0) -> float | None:
-    """First root of ``s = sign (v - edge)`` on grid ``tau`` (``s[0] > 0``; ``ds = s'``)."""
+def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0,
+                    floor: float = 0.0) -> float | None:
+    """First root of ``s = sign (v - edge)`` on grid ``tau`` (``s[0] > 0``; ``ds = s'``).
+
+    With ``floor > 0`` the run starts on the edge: while ``|s| <= floor`` (rounding:
+    the relative velocity may leave the edge as slowly as ``theta^3``) it is still on it.
+    """
+    if floor > 0:
+        s = s.copy()
+        off = np.flatnonzero(np.abs(s) > floor)
+        first = off[0] if off.size else s.size
+        s[:first] = np.abs(s[:first]) + 1e-300
     if s[0] <= 0:
         return float(tau[0])
     neg = np.flatnonzero(s[1:] <= 0)
@@ -397,7 +432,8 @@ def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0) -> float
                 ss = sign * (seg.values(sub, 0)[0] - edge)
                 dss = sign * seg.values(sub, 1)[0]
                 ss[0] = s[i]
-                hit = _first_crossing(seg, sub, ss, dss, sign, edge, limit, depth + 1)
+                hit = _first_crossing(seg, sub, ss, dss, sign, edge, limit, depth + 1,
+                                      floor=floor if i == 0 else 0.0)
                 if hit is not None:
                     return hit
     if not neg.size:
@@ -441,28 +477,40 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
                 if sgn * val[k] > sgn * target[phase_i, j]:
                     target[phase_i, j] = val[k]
                     tt[phase_i, j] = t0 + root[k]
-    # intervals without a sign change of q' that could still hide an extreme: q' may
-    # vanish inside (its own curvature bound does not exclude it) and q could exceed
-    # the best value found (q's curvature bound does not exclude that either)
+    # intervals without a sign change of q' that could still hide a larger value: the
+    # cubic Taylor bounds from either end (third derivative at most M3) must stay below
+    # the best value found
     if tau.size < 2:
         return
     ta, tb = tau[:-1], tau[1:]
-    h2 = ((tb - ta) ** 2 / 8.0)[None, :]
     no_change = np.sign(dq[:, :-1]) * np.sign(dq[:, 1:]) > 0
     if not no_change.any():
         return
-    b3 = seg.bound(ta, tb, 3)[1:] * h2
-    maybe = no_change & (np.minimum(np.abs(dq[:, :-1]), np.abs(dq[:, 1:])) <= b3)
-    if not maybe.any():
-        return
-    # |q''| on [a, b] is at most max(|q''(a)|, |q''(b)|) + M3 (b - a) / 2
-    d2 = np.abs(seg.values(tau, 2)[1:])
-    m2 = np.maximum(d2[:, :-1], d2[:, 1:]) + b3 / h2 * ((tb - ta) / 2.0)[None, :]
-    b2 = m2 * h2 - (_NOISE * seg.scale[1:])[:, None]
+    h = tb - ta
+    m3 = seg.bound(ta, tb, 3)[1:]
+    d2 = seg.values(tau, 2)[1:]
+    noise = (_NOISE * seg.scale[1:])[:, None]
     hi_best, lo_best = run.best()
-    up = np.maximum(q[:, :-1], q[:, 1:]) + b2 > hi_best[:, None]
-    down = np.minimum(q[:, :-1], q[:, 1:]) - b2 < lo_best[:, None]
-    doubt = np.flatnonzero((maybe & (up | down)).any(axis=0))
+    # cheap screen: the linear interpolant plus a curvature bound
+    m2 = np.maximum(np.abs(d2[:, :-1]), np.abs(d2[:, 1:])) + 0.5 * m3 * h[None, :]
+    b2 = m2 * (h * h / 8.0)[None, :]
+    up = no_change & (np.maximum(q[:, :-1], q[:, 1:]) + b2 > hi_best[:, None] + noise)
+    down = no_change & (np.minimum(q[:, :-1], q[:, 1:]) - b2 < lo_best[:, None] - noise)
+    if not (up.any() or down.any()):
+        return
+    rows_u, cols_u = np.nonzero(up)
+    rows_d, cols_d = np.nonzero(down)
+    keep = np.zeros(tau.size - 1, bool)
+    for rr, cc, sgn, best in ((rows_u, cols_u, 1.0, hi_best), (rows_d, cols_d, -1.0, lo_best)):
+        if not rr.size:
+            continue
+        qa, qb = sgn * q[rr, cc], sgn * q[rr, cc + 1]
+        da, db = sgn * dq[rr, cc], sgn * dq[rr, cc + 1]
+        ca, cb = sgn * d2[rr, cc], sgn * d2[rr, cc + 1]
+        w3, hh = m3[rr, cc], h[cc]
+        top = np.minimum(_cubic_max(qa, da, ca, w3, hh), _cubic_max(qb, -db, cb, w3, hh))
+        keep[cc[top > sgn * best[rr] + noise[rr, 0]]] = True
+    doubt = np.flatnonzero(keep)
     if doubt.size == 0 or (tb[0] - ta[0]) < 1e-9 * max(abs(tau[-1]), 1.0):
         return
     run.subdivisions += doubt.size
@@ -476,6 +524,24 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
         _extremes(run, phase_i, seg, sub, seg.values(sub, 0), seg.values(sub, 1), t0)
 
 
+def _cubic_max(q0: np.ndarray, d: np.ndarray, c: np.ndarray, m3: np.ndarray,
+               h: np.ndarray) -> np.ndarray:
+    """``max`` over ``0 <= s <= h`` of ``q0 + d s + c s^2/2 + m3 s^3/6`` (``m3 >= 0``)."""
+    def f(x):
+        return q0 + x * (d + x * (0.5 * c + x * m3 / 6.0))
+
+    best = np.maximum(q0, f(h))
+    disc = c * c - 2.0 * m3 * d
+    ok = disc >= 0
+    root = np.sqrt(np.where(ok, disc, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for sgn in (-1.0, 1.0):
+            x = np.where(m3 > 0, (-c + sgn * root) / m3, np.where(c != 0, -d / c, 0.0))
+            inside = ok & (x > 0) & (x < h) & np.isfinite(x)
+            best = np.where(inside, np.maximum(best, f(np.where(inside, x, 0.0))), best)
+    return best
+
+
 def _grid(seg, a: float, b: float) -> np.ndarray:
     h = TWO_PI / max(seg.fastest, 1e-12) / _SAMPLES_PER_PERIOD
     n = max(int(math.ceil((b - a) / h)), 1)
@@ -483,7 +549,8 @@ def _grid(seg, a: float, b: float) -> np.ndarray:
 
 
 def run_exact(plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float, *,
-              max_switches: int = 20000) -> tuple[_Run, list[SegmentRecord], list, list]:
+              max_switches: int = 20000, until: float = 0.0
+              ) -> tuple[_Run, list[SegmentRecord], list, list]:
     """Event-driven exact solution; returns the run state, segments and switches."""
     run = _Run(plant, laws, ratio, max_switches)
     n = plant.n
@@ -532,12 +599,13 @@ def run_exact(plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float, *,
             if phase == "during" and theta + local >= run.end * (1 - 1e-15):
                 break
             if phase == "after":
-                if _settled(run, seg.state(local)):
+                if theta + local >= until and _settled(run, seg.state(local)):
                     break
                 if not mode.damped:
                     covered_undamped += end_local - tau[0]
-                    if mode.frequencies.size <= 1 and covered_undamped >= (
-                        TWO_PI / max(mode.frequencies.max(initial=1e-12), 1e-12)
+                    if mode.frequencies.size <= 1 and theta + local >= until and (
+                        covered_undamped >= TWO_PI / max(mode.frequencies.max(initial=1e-12),
+                                                         1e-12)
                     ):
                         run.settle_bound = np.zeros(len(plant.outputs))
                         break  # periodic with no switch in a whole period
@@ -578,7 +646,7 @@ def run_exact(plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float, *,
             )
         if len(switches) > max_switches:
             raise SimulationError(f"more than {max_switches} damper switches; stopping")
-        if phase == "after" and _settled(run, w):
+        if phase == "after" and theta >= until and _settled(run, w):
             break
     return run, segments, switches, []
 
@@ -616,8 +684,8 @@ def _check_laws(laws: dict[str, PiecewiseAffine]) -> None:
             raise ParameterError(f"damper coefficients must be >= 0, got {law.slopes.tolist()}")
 
 
-def simulate(plant: Plant, damper: Damper, ratio: float, *, max_switches: int = 20000
-             ) -> HybridResponse:
+def simulate(plant: Plant, damper: Damper, ratio: float, *, until: float = 0.0,
+             max_switches: int = 20000) -> HybridResponse:
     """Exact response of a normalised ``plant`` with ``damper`` over the versed-sine bump.
 
     Parameters
@@ -631,6 +699,9 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, max_switches: int = 
         integrated numerically (:func:`simulate_force_law`).
     ratio : float
         ``r = w / wn = tn / tp`` [-], in [1e-3, 1e4].
+    until : float
+        Continue the exact solution at least to ``t/tp = until`` (for time histories;
+        by default the run stops as soon as the peaks are settled).
     max_switches : int
         Stop with a :class:`~suspension_ctrl.errors.SimulationError` beyond this many.
 
@@ -656,7 +727,9 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, max_switches: int = 
         raise ParameterError(f"`damper`: not a damper description, got {damper!r}")
     laws = {k: _without_null_edges(law) for k, law in damper.characteristic().items()}
     _check_laws(laws)
-    run, segs, switches, _ = run_exact(plant, laws, r, max_switches=max_switches)
+    until = v.nonnegative_scalar("until", until)
+    run, segs, switches, _ = run_exact(plant, laws, r, max_switches=max_switches,
+                                       until=until * TWO_PI / r)
     return _result(plant, run, segs, switches, r, time_scale=r / TWO_PI, time_unit="t/tp",
                    scales={})
 

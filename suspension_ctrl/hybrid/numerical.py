@@ -118,7 +118,8 @@ def simulate_force_law(
     Returns
     -------
     SampledHybridResponse
-        Peaks are the largest sampled values, refined around each sampled maximum.
+        Peaks are the largest sampled values, refined by a bounded maximisation of the
+        dense output between the neighbouring samples.
     """
     r = v.positive_scalar("ratio", ratio)
     force, edges = _force_function(damper)
@@ -177,9 +178,33 @@ def simulate_force_law(
         st_all.append(solf(tt))
     theta = np.concatenate(th_all)
     states = np.concatenate(st_all, axis=1)
+    owner = np.concatenate([np.full(t.size, i) for i, t in enumerate(th_all)])
     values = _outputs(plant, force, states, theta, r, end)
-    peaks = {k: float(np.max(np.abs(val))) for k, val in values.items()}
+    peaks = {}
+    for j, (k, val) in enumerate(values.items()):
+        i = int(np.argmax(np.abs(val)))
+        peaks[k] = _refine_peak(plant, force, pieces, owner, theta, i, j, r, end,
+                                float(abs(val[i])))
     return SampledHybridResponse(theta * r / TWO_PI, values, peaks, nfev)
+
+
+def _refine_peak(plant, force, pieces, owner, theta, i, j, r, end, sampled) -> float:
+    """Largest ``|q_j|`` near sample ``i``, maximised on the dense output of its piece."""
+    from scipy.optimize import minimize_scalar
+
+    a, b, solf, on = pieces[owner[i]]
+    lo = max(theta[max(i - 1, 0)], a)
+    hi = min(theta[min(i + 1, theta.size - 1)], b)
+    if not hi > lo:
+        return sampled
+
+    def neg(t):
+        x = solf(t)[:, None]
+        return -abs(_outputs(plant, force, x, np.array([t]), r, end)[plant.outputs[j]][0])
+
+    res = minimize_scalar(neg, bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-14 * max(abs(hi), 1.0)})
+    return max(sampled, -float(res.fun))
 
 
 def rk4_thesis(

@@ -89,7 +89,7 @@ def _model(system: SDOF | QuarterCar) -> tuple[Plant, float, float, dict[str, fl
 
 
 def bump_response(system: SDOF | QuarterCar, damper: Damper, bump: VersedSineBump,
-                  speed: float) -> HybridResponse:
+                  speed: float, *, until: float = 0.0) -> HybridResponse:
     """Exact response in SI units of ``system`` with ``damper`` crossing ``bump``.
 
     Parameters
@@ -102,11 +102,16 @@ def bump_response(system: SDOF | QuarterCar, damper: Damper, bump: VersedSineBum
         Height [m] and length [m].
     speed : float
         Vehicle speed [m/s], > 0.
+    until : float
+        Continue the exact solution at least to this time [s] (for time histories).
 
     Returns
     -------
     HybridResponse
-        Times in seconds, outputs in m, m/s, m/s^2 and N; switch residuals in m/s.
+        Times in seconds, outputs in m, m/s, m/s^2 and N; switch residuals in m/s. For
+        a :class:`ForceLaw`, a
+        :class:`~suspension_ctrl.hybrid.numerical.SampledHybridResponse` in the same
+        units.
     """
     if not isinstance(bump, VersedSineBump):
         raise ParameterError(f"`bump`: must be a VersedSineBump, got {bump!r}")
@@ -115,11 +120,17 @@ def bump_response(system: SDOF | QuarterCar, damper: Damper, bump: VersedSineBum
     hb = bump.height
     ratio = bump.frequency(speed) / wn
     nd = _normalised_damper(damper, cc, wn * hb, hb, wn)
-    res = simulate(plant, nd, ratio)
-    if not isinstance(res, HybridResponse):
-        return res
+    until = v.nonnegative_scalar("until", until)
+    tp = bump.duration(speed)
     tscale = 1.0 / wn
     scales = {k: s * hb for k, s in per_hb.items()}
+    res = simulate(plant, nd, ratio, until=until / tp)
+    if not isinstance(res, HybridResponse):
+        return dataclasses.replace(
+            res, time=res.time * tp,
+            values={k: x * scales[k] for k, x in res.values.items()},
+            peaks={k: x * scales[k] for k, x in res.peaks.items()},
+        )
     return HybridResponse(
         plant=res.plant, ratio=res.ratio, outputs=res.outputs, segments=res.segments,
         switch_times=res.switch_times / res._time_scale * tscale,
@@ -213,6 +224,8 @@ def bistate_spectrum(
     if damper not in DAMPER_KINDS:
         raise ParameterError(f"`damper`: must be one of {', '.join(DAMPER_KINDS)}, "
                              f"got {damper!r}")
+    if damper == "linear" and a.size > 1:
+        raise ParameterError(f"`alpha`: the linear damper takes no alpha, got {a.tolist()}")
     if model == "sdof":
         plant = sdof_plant()
         names = {q: q for q in ("acceleration", "displacement", "relative_displacement",
