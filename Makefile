@@ -25,6 +25,7 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_sdof_spectrum.py
 	$(PY) benchmarks/bench_quarter_car.py
+	$(PY) benchmarks/bench_bistate.py
 
 emit: $(STAMP)
 	$(PY) -m symbolic.emit

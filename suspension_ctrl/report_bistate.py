@@ -68,9 +68,9 @@ def section_bistate(rep: Report) -> None:
 
     # fig 5.2 -------------------------------------------------------------------
     r, z = 10.0, 0.3
-    jr = hybrid.simulate(plant, hybrid.JounceRebound(z, 0.0), r)
-    sw = hybrid.simulate(plant, hybrid.SwitchedAtBump(z, 0.0), r)
     tau = np.linspace(0.0, 25.0, 4000)
+    jr = hybrid.simulate(plant, hybrid.JounceRebound(z, 0.0), r, until=tau[-1])
+    sw = hybrid.simulate(plant, hybrid.SwitchedAtBump(z, 0.0), r, until=tau[-1])
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), layout="constrained", sharex=True)
     hist = {"jounce/rebound": jr.evaluate(tau), "switched": sw.evaluate(tau)}
     for ax, q, lab in zip(axes, ("relative_displacement", "relative_velocity", "acceleration"),
@@ -95,8 +95,8 @@ def section_bistate(rep: Report) -> None:
         f"switched {sw.peaks['acceleration']:.4f}: **{ratio_exact:.3f} times** smaller with "
         f"the switched damper (RK4 at tp/10: {ratio_rk4:.3f}). Peak relative displacements "
         f"{jr.peaks['relative_displacement']:.4f} and {sw.peaks['relative_displacement']:.4f}. "
-        f"The jounce/rebound damper switches {jr.switch_times.size} times before its peaks "
-        "are settled (it is undamped in every jounce half-cycle)."
+        f"The jounce/rebound damper switches {jr.switch_times.size} times over the "
+        f"{tau[-1]:g} tp shown (it is undamped in every jounce half-cycle)."
     )
     rep.claim(section="5.3", claim="switched damper's peak acceleration smaller than "
               "jounce/rebound's at tp/tn = 0.1, zeta_j = zeta_d = 0, 0.3 after",

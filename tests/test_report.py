@@ -37,3 +37,16 @@ def test_claims_table_reports_the_optimum_damping(built):
     assert p <= reference.peak("displacement", 10.0, z - 0.01)
     assert p <= reference.peak("displacement", 10.0, z + 0.01)
     assert "| section | claim |" in text
+
+
+def test_chapter_5_claims_beside_the_reference_numbers(built):
+    out, text = built
+    claims = {c["section"] + ":" + c["reference"]: c
+              for c in json.loads((out / "claims.json").read_text())}
+    ratio = next(c for k, c in claims.items() if k.startswith("5.3:"))["values"]
+    # the reference quotes "about 2.5 times" (its RK4 at tp/10, peaks off the samples)
+    assert 2.3 < ratio["ratio"] < 2.8 and 2.3 < ratio["ratio_rk4"] < 2.8
+    cut = next(c for k, c in claims.items() if "80 %" in k)["values"]
+    assert abs(cut["reduction"] - 0.80) < 0.05
+    assert "## 7. Bi-state dampers" in text and "## 8. The limit" in text
+    assert "figures/limit_performance.png" in text
