@@ -355,7 +355,7 @@ def main() -> int:
             f" {calls.min()}..{calls.max()} solve_ivp calls/point (mean {calls.mean():.1f})"
         )
 
-        switches = np.array([spec["switches"].values[c] for c in sub])
+        switches = np.array([spec["switches_on_bump"].values[c] for c in sub])
         print(f"  by (zeta, alpha), mean over the {len(sub) // (len(ZETAS) * len(ALPHAS))}"
               " ratios of the subset (single simulate calls; last solve_ivp run):")
         print(f"  {'zeta':>6} {'alpha':>6} {'exact ms':>9} {'switches':>9}"

@@ -24,8 +24,8 @@ sprung mass's.
 ``suspension-ctrl spectrum --damper jounce-rebound|switched --alpha LIST`` sweeps the
 bi-state dampers (SDOF or quarter car): ``zeta`` is the rebound damping ratio
 (``jounce-rebound``, jounce ``alpha`` times it) or the ratio after the bump
-(``switched``, ``alpha`` times it on the bump); rows carry ``alpha`` and ``switches``
-(the number of damper switches), normalised by the linear system's ``wn``.
+(``switched``, ``alpha`` times it on the bump); rows carry ``alpha`` and ``switches_on_bump``
+(damper switches while the wheel is on the bump), normalised by the linear system's ``wn``.
 
 ``suspension-ctrl limit --ratio R --rattle D --format json`` prints
 ``{"ratio", "rattle", "min_peak_acceleration"}``: the least peak acceleration (over

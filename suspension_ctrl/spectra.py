@@ -102,8 +102,8 @@ class ShockSpectrum:
             keys += [f"{part}_{q}" for part in ("primary", "residual", "peak_time",
                                                 "primary_time", "residual_time")
                      if f"{part}_{q}" in ds]
-        if "switches" in ds:
-            keys.append("switches")
+        if "switches_on_bump" in ds:
+            keys.append("switches_on_bump")
         dims = [d for d in ("ratio", "zeta", "alpha") if d in ds.dims]
         columns = {k: ds[k].transpose(*dims).values for k in keys}
         fixed = {k: float(val) for k, val in ds.attrs.items()
@@ -118,7 +118,7 @@ class ShockSpectrum:
             }
             for k in keys:
                 val = columns[k][idx]
-                if k == "switches":
+                if k == "switches_on_bump":
                     row[k] = int(val)
                     continue
                 val = float(val)

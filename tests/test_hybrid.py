@@ -649,7 +649,7 @@ def test_bistate_spectrum_records_sdof():
         assert SPECTRUM_KEYS <= set(row)
         assert row["model"] == "sdof" and row["damper"] == "jounce-rebound"
         assert row["method"] == "exact" and row["zeta"] == 0.3
-        assert isinstance(row["switches"], int) and row["switches"] >= 1
+        assert isinstance(row["switches_on_bump"], int) and row["switches_on_bump"] >= 1
         for q in ("acceleration", "displacement", "relative_displacement"):
             assert row[f"peak_{q}"] == max(row[f"primary_{q}"], row[f"residual_{q}"])
     assert [(r["ratio"], r["alpha"]) for r in rows] == [(r, a) for r in (1.0, 10.0)
@@ -767,7 +767,7 @@ def test_cli_bistate_spectrum_json(capsys):
                                                41.0)
         ref = ref_peaks(pieces, outputs, names)
         for q in names:
-            assert row[f"peak_{q}"] == peaks[q]
+            assert row[f"peak_{q}"] == pytest.approx(peaks[q], rel=1e-11), q
             assert row[f"peak_{q}"] == pytest.approx(ref[q], rel=1e-7), q
 
 
@@ -802,3 +802,43 @@ def test_rk4_thesis_is_close_but_sampled():
     # ten steps across the bump
     step = np.diff(rk.time)
     np.testing.assert_allclose(step, 0.1, rtol=1e-12)
+
+
+@pytest.mark.parametrize("damper", [hybrid.JounceRebound(0.3, 0.0), hybrid.JounceRebound(0.3, 0.5),
+                                    hybrid.SwitchedAtBump(0.3, 0.0),
+                                    hybrid.SwitchedAtBump(0.8, 0.25)])
+def test_no_bistate_damper_beats_the_limit(damper):
+    from suspension_ctrl import limit
+
+    ratio = 10.0
+    peaks = hybrid.simulate(hybrid.sdof_plant(), damper, ratio).peaks
+    bound = limit.normalised_limit(ratio, min(peaks["relative_displacement"], 0.999))
+    assert 0.0 < bound <= peaks["acceleration"]
+
+
+# --- the vectorised SDOF sweep against the one-point path ----------------------------
+
+
+@pytest.mark.parametrize("kind", ["jounce-rebound", "switched", "linear"])
+def test_sdof_sweep_matches_the_event_driven_path(kind):
+    """Every cell of the lockstep SDOF sweep equals ``simulate`` (which is checked
+    against DOP853 above), including critical damping in one state (zeta 0.5 x alpha
+    2), an undamped state resonating with the bump (r = 1, alpha = 0) and no damping
+    after the bump (zeta = 0)."""
+    ratio = np.array([0.3, 1.0, 2.7, 10.0, 31.0])
+    zeta = np.array([0.0, 0.1, 0.5, 1.3])
+    alpha = np.array([0.0, 0.5, 2.0]) if kind != "linear" else np.array([1.0])
+    ds = hybrid.bistate_spectrum(ratio, zeta, alpha, damper=kind).dataset
+    plant = hybrid.sdof_plant()
+    for r in ratio:
+        for z in zeta:
+            for a in alpha:
+                res = hybrid.simulate(plant, hybrid.make_damper(kind, z, a), r)
+                cell = ds.sel(ratio=r, zeta=z, alpha=a)
+                for q in ("acceleration", "displacement", "relative_displacement",
+                          "relative_velocity"):
+                    assert float(cell[f"peak_{q}"]) == pytest.approx(
+                        res.peaks[q], rel=1e-11, abs=1e-14), (r, z, a, q)
+                    assert float(cell[f"primary_{q}"]) == pytest.approx(
+                        res.primary[q], rel=1e-11, abs=1e-14), (r, z, a, q)
+                assert int(cell["switches_on_bump"]) == np.sum(res.switch_times <= 1.0)

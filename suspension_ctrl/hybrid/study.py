@@ -171,6 +171,40 @@ def _grid(name: str, values: object, check) -> np.ndarray:
     return arr
 
 
+def _sdof_sweep(r, z, a, damper, data, names) -> list[tuple[int, int, int]]:
+    """Fill ``data`` for every SDOF cell the vectorised path certifies; returns the rest."""
+    from suspension_ctrl.hybrid import sdof_sweep
+
+    rr, zz, aa = (x.ravel() for x in np.meshgrid(r, z, a, indexing="ij"))
+    table = np.zeros((rr.size, 2, 2))
+    if damper == "jounce-rebound":
+        table[:, :, 0] = (aa * zz)[:, None]
+        table[:, :, 1] = zz[:, None]
+    elif damper == "switched":
+        table[:, 0, :] = (aa * zz)[:, None]
+        table[:, 1, :] = zz[:, None]
+    else:
+        table[:] = zz[:, None, None]
+    out, redo = sdof_sweep.sweep(rr, table, damper == "jounce-rebound")
+    shape = (r.size, z.size, a.size)
+    hi, lo = out["vmax"], out["vmin"]
+    mag = np.maximum(hi, -lo)  # (phase, output, point)
+    when = np.where(hi >= -lo, out["tmax"], out["tmin"])
+    phase = np.argmax(mag, axis=0)
+    peak = np.take_along_axis(mag, phase[None], axis=0)[0]
+    t_peak = np.take_along_axis(when, phase[None], axis=0)[0] * rr / TWO_PI
+    for j, q in enumerate(sdof_sweep.OUTPUTS):
+        if q not in names:
+            continue
+        data[f"peak_{q}"][...] = peak[j].reshape(shape)
+        data[f"primary_{q}"][...] = mag[0, j].reshape(shape)
+        data[f"residual_{q}"][...] = np.where(np.isfinite(mag[1, j]), mag[1, j],
+                                              0.0).reshape(shape)
+        data[f"peak_time_{q}"][...] = t_peak[j].reshape(shape)
+    data["switches_on_bump"][...] = out["switches"].reshape(shape)
+    return [tuple(int(x) for x in np.unravel_index(c, shape)) for c in np.flatnonzero(redo)]
+
+
 def bistate_spectrum(
     ratio: Sequence[float] | np.ndarray | float,
     zeta: Sequence[float] | np.ndarray | float,
@@ -203,14 +237,18 @@ def bistate_spectrum(
     stiffness_ratio : float
         Quarter car: ``kt / ks`` [-] (default 10).
     progress : bool
-        Show a progress bar (tqdm) over the grid.
+        Show a progress bar (tqdm) over the points solved one at a time (the quarter
+        car; the SDOF is swept all at once by
+        :func:`suspension_ctrl.hybrid.sdof_sweep.sweep`, with
+        :func:`~suspension_ctrl.hybrid.integrate.simulate` for any point it cannot
+        certify).
 
     Returns
     -------
     ShockSpectrum
         Dimensions ``ratio``, ``zeta``, ``alpha``; for each quantity ``peak_q``,
-        ``primary_q``, ``residual_q``, ``peak_time_q`` (``t/tp``), and ``switches`` (the
-        number of damper switches). Accelerations over ``wn^2 hb``, displacements over
+        ``primary_q``, ``residual_q``, ``peak_time_q`` (``t/tp``), and
+        ``switches_on_bump`` (damper switches while the wheel is on the bump). Accelerations over ``wn^2 hb``, displacements over
         ``hb``.
     """
     import xarray as xr
@@ -242,8 +280,10 @@ def bistate_spectrum(
     shape = (r.size, z.size, a.size)
     data = {f"{part}_{q}": np.zeros(shape) for q in names
             for part in ("peak", "primary", "residual", "peak_time")}
-    data["switches"] = np.zeros(shape, int)
+    data["switches_on_bump"] = np.zeros(shape, int)
     cells = [(i, j, k) for i in range(r.size) for j in range(z.size) for k in range(a.size)]
+    if model == "sdof":
+        cells = _sdof_sweep(r, z, a, damper, data, names)
     it = cells
     if progress:
         from tqdm.auto import tqdm
@@ -257,7 +297,7 @@ def bistate_spectrum(
             data[f"primary_{q}"][i, j, k] = res.primary[out]
             data[f"residual_{q}"][i, j, k] = res.residual[out]
             data[f"peak_time_{q}"][i, j, k] = times[out]
-        data["switches"][i, j, k] = res.switch_times.size
+        data["switches_on_bump"][i, j, k] = int(np.sum(res.switch_times <= 1.0))
     dims = ("ratio", "zeta", "alpha")
     ds = xr.Dataset({key: (dims, val) for key, val in data.items()},
                     coords={"ratio": r, "zeta": z, "alpha": a,
