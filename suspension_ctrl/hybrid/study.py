@@ -248,8 +248,8 @@ def bistate_spectrum(
     ShockSpectrum
         Dimensions ``ratio``, ``zeta``, ``alpha``; for each quantity ``peak_q``,
         ``primary_q``, ``residual_q``, ``peak_time_q`` (``t/tp``), and
-        ``switches_on_bump`` (damper switches while the wheel is on the bump). Accelerations over ``wn^2 hb``, displacements over
-        ``hb``.
+        ``switches_on_bump`` (damper switches while the wheel is on the bump).
+        Accelerations over ``wn^2 hb``, displacements over ``hb``.
     """
     import xarray as xr
 
