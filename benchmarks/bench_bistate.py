@@ -307,8 +307,10 @@ def main() -> int:
             f" {t_exact:.2f} s ({', '.join(f'{x:.2f}' for x in times)})"
             f" -> {us_exact:.0f} us/point"
         )
-        # single simulate calls on the subset: per-point cost, and the same peaks as the sweep
+        # single simulate calls on the subset (the one-point event-driven path): per-point
+        # cost, and its agreement with the vectorised sweep
         ex_ms = np.empty(len(sub))
+        one_point_gap = 0.0
         plant = hybrid.sdof_plant()
         for m, (i, j, k) in enumerate(sub):
             damper = getattr(hybrid, DAMPER_NAMES[kind])(ZETAS[j], ALPHAS[k])
@@ -316,9 +318,10 @@ def main() -> int:
             res = hybrid.simulate(plant, damper, float(ratios[i]))
             ex_ms[m] = (time.perf_counter() - t0) * 1e3
             for q in QUANTITIES:
-                if res.peaks[q] != exact[q][i, j, k]:
-                    print(f"  note: simulate and bistate_spectrum differ for {q} at"
-                          f" r={ratios[i]:.6g}: {res.peaks[q]!r} vs {exact[q][i, j, k]!r}")
+                gap = abs(res.peaks[q] - exact[q][i, j, k]) / abs(res.peaks[q])
+                one_point_gap = max(one_point_gap, gap)
+        print(f"  one-point path (simulate) against the sweep: worst relative gap "
+              f"{one_point_gap:.1e}")
 
         # ---- reference ---------------------------------------------------------------
         t0 = time.perf_counter()
@@ -358,14 +361,15 @@ def main() -> int:
         switches = np.array([spec["switches_on_bump"].values[c] for c in sub])
         print(f"  by (zeta, alpha), mean over the {len(sub) // (len(ZETAS) * len(ALPHAS))}"
               " ratios of the subset (single simulate calls; last solve_ivp run):")
-        print(f"  {'zeta':>6} {'alpha':>6} {'exact ms':>9} {'switches':>9}"
-              f" {'solve_ivp ms':>13} {'calls':>6} {'ratio':>7}")
+        print(f"  {'zeta':>6} {'alpha':>6} {'simulate ms':>12} {'on-bump sw':>11}"
+              f" {'solve_ivp ms':>13} {'calls':>6} {'ivp/sim':>8}")
         for j, z in enumerate(ZETAS):
             for k, a in enumerate(ALPHAS):
                 sel = np.array([c[1] == j and c[2] == k for c in sub])
-                print(f"  {z:>6g} {a:>6g} {ex_ms[sel].mean():>9.1f} {switches[sel].mean():>9.1f}"
+                print(f"  {z:>6g} {a:>6g} {ex_ms[sel].mean():>12.1f}"
+                      f" {switches[sel].mean():>11.1f}"
                       f" {ivp_ms[sel].mean():>13.1f} {calls[sel].mean():>6.1f}"
-                      f" {ivp_ms[sel].mean() / ex_ms[sel].mean():>6.1f}x")
+                      f" {ivp_ms[sel].mean() / ex_ms[sel].mean():>7.1f}x")
         ex_sub = {q: np.array([exact[q][c] for c in sub]) for q in QUANTITIES}
         err_exact = {q: rel(ex_sub[q], ref[q]) for q in QUANTITIES}
         err_ivp = {q: rel(ivp[q], ref[q]) for q in QUANTITIES}

@@ -12,6 +12,10 @@ Quick use::
     bump = sc.VersedSineBump(height=0.05, length=0.5)
     sc.peaks_vs_speed(car, bump, speed=[2.0, 5.0, 10.0])
 
+Switching dampers (jounce/rebound, switched at the bump, piece-wise linear) are in
+:mod:`suspension_ctrl.hybrid`; the least peak acceleration any damper could achieve
+(limiting performance) in :mod:`suspension_ctrl.limit`.
+
 Normalised results use ``r = w/wn = tn/tp`` and divide accelerations by
 ``wn**2 hb`` and displacements by ``hb``; physical results are in SI units.
 The package never imports SymPy or matplotlib at import time.

@@ -842,3 +842,14 @@ def test_sdof_sweep_matches_the_event_driven_path(kind):
                     assert float(cell[f"primary_{q}"]) == pytest.approx(
                         res.primary[q], rel=1e-11, abs=1e-14), (r, z, a, q)
                 assert int(cell["switches_on_bump"]) == np.sum(res.switch_times <= 1.0)
+
+
+def test_hybrid_and_limit_import_neither_sympy_nor_matplotlib():
+    import subprocess
+    import sys
+
+    code = ("import sys, suspension_ctrl.hybrid, suspension_ctrl.limit; "
+            "print(' '.join(m for m in ('sympy', 'matplotlib') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == ""

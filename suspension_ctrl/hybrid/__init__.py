@@ -9,7 +9,16 @@ Quick use (normalised SDOF, damper coefficients as damping ratios)::
 
 Physical models (:class:`~suspension_ctrl.params.SDOF`,
 :class:`~suspension_ctrl.quarter_car.QuarterCar`) with dampers in SI units go through
-:func:`bump_response`; sweeps through :func:`bistate_spectrum`.
+:func:`bump_response`; sweeps through :func:`bistate_spectrum` (the SDOF's are solved
+for all points at once by :mod:`suspension_ctrl.hybrid.sdof_sweep`).
+
+Modules: :mod:`~suspension_ctrl.hybrid.dampers` (stateless damper descriptions),
+:mod:`~suspension_ctrl.hybrid.plants` (normalised SDOF and quarter car with a damper
+slot), :mod:`~suspension_ctrl.hybrid.segments` (exact solution of one linear mode from
+any state), :mod:`~suspension_ctrl.hybrid.integrate` (the event-driven loop),
+:mod:`~suspension_ctrl.hybrid.study` (physical units, spectra),
+:mod:`~suspension_ctrl.hybrid.numerical` (``solve_ivp`` fallback and the reference
+study's RK4).
 """
 
 from suspension_ctrl.hybrid.dampers import (
