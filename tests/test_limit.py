@@ -345,3 +345,30 @@ def test_bad_curve_inputs():
         plot_limit_curve(10.0, [0.5])
     with pytest.raises(ParameterError, match="`full`"):
         normalised_limit(10.0, 0.5, full="yes")
+
+
+def test_cli_limit_json_matches_the_bang_bang_design(capsys):
+    import json
+
+    from suspension_ctrl.cli import main
+
+    ratio, d = 10.0, 0.8
+    assert main(["limit", "--ratio", str(ratio), "--rattle", str(d), "--format", "json"]) == 0
+    row = json.loads(capsys.readouterr().out)
+    assert set(row) == {"ratio", "rattle", "min_peak_acceleration"}
+    assert (row["ratio"], row["rattle"]) == (ratio, d)
+    # the bang-bang design in units hb = tp = 1, scaled to wn^2 hb: (r / 2 pi)^2
+    a_min, _ = start_bound(1.0, 1.0, d)
+    expected = a_min * (ratio / (2 * math.pi)) ** 2
+    assert row["min_peak_acceleration"] == pytest.approx(expected, rel=2e-4)
+
+
+@pytest.mark.parametrize("argv", [["limit", "--ratio", "0", "--rattle", "0.5"],
+                                  ["limit", "--ratio", "10", "--rattle", "-1"],
+                                  ["limit", "--ratio", "10"]])
+def test_cli_limit_errors(capsys, argv):
+    from suspension_ctrl.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("suspension-ctrl: error: ")
