@@ -106,6 +106,36 @@ def section_bistate(rep: Report) -> None:
               f"{sw.peaks['relative_displacement']:.4f}",
               verdict="confirmed", values={"ratio": ratio_exact, "ratio_rk4": ratio_rk4})
 
+    # the same dampers on the quarter car -------------------------------------
+    qc = hybrid.quarter_car_plant(0.1, 10.0)
+    rows = ["| damper (quarter car, r = 10, zeta 0.3) | body accel. | wheel accel. | "
+            "suspension travel | tyre force |", "|---|---|---|---|---|"]
+    for name, d in (("linear", hybrid.LinearDamper(z)),
+                    ("jounce/rebound, alpha_p = 0", hybrid.JounceRebound(z, 0.0)),
+                    ("switched, alpha_s = 0", hybrid.SwitchedAtBump(z, 0.0))):
+        pk = hybrid.simulate(qc, d, r).peaks
+        rows.append(f"| {name} | {pk['xs_ddot']:.4f} | {pk['xu_ddot']:.3f} | "
+                    f"{pk['suspension_travel']:.4f} | {pk['tyre_force']:.4f} |")
+    rep.add(
+        "The same three dampers between the masses of the quarter car (`mu/ms = 0.1`, "
+        "`kt/ks = 10`; peaks over `wn1^2 hb`, `hb` and `kt hb`, exact from the same "
+        "event-driven layer):\n"
+    )
+    rep.add("\n".join(rows))
+    gains = []
+    for rr in (3.0, 5.0, 7.0, 10.0, 20.0):
+        lin = hybrid.simulate(qc, hybrid.LinearDamper(z), rr).peaks["xs_ddot"]
+        swp = hybrid.simulate(qc, hybrid.SwitchedAtBump(z, 0.0), rr).peaks["xs_ddot"]
+        gains.append(f"{swp / lin:.2f} at r = {rr:g}")
+    rep.add(
+        "Unlike the SDOF, the quarter car near its wheel-hop mode (about 10.5 `wn1` here) "
+        "is hurt by the ideal switched damper: undamped on the bump, the wheel rings "
+        "freely, and switching `c_a` on at the bump's end applies it to the wheel's fast "
+        "relative velocity at once, a jolt to the body. Switched (alpha_s = 0) over "
+        f"linear peak body acceleration: {', '.join(gains)}. The SDOF's conclusion "
+        "holds on the quarter car only below the wheel-hop frequency."
+    )
+
     # figs 5.3 / 5.4 -----------------------------------------------------------
     period = np.array([0.1, 0.2, 0.5, 1.0, 2.0])
     ratios = 1.0 / period
