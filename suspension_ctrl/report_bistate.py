@@ -40,6 +40,16 @@ def _rk4(kind: str, r: float, zeta: float, alpha: float) -> dict[str, float]:
     return hybrid.rk4_thesis(hybrid.sdof_plant(), hybrid.make_damper(kind, zeta, alpha), r).peaks
 
 
+def _style_ratio_axes(axes) -> None:
+    """Reference line at 1 (the linear damper), grids, labels and legend of a 2x2 grid."""
+    for ax in axes.ravel():
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("peak |z| / linear damper's")
+    axes[1, 0].set_ylabel("peak |x''| / linear damper's")
+    axes[0, 0].legend(fontsize=8)
+
+
 def _verdict(exact_value: float, quoted: float, rk4_value: float) -> str:
     """Compare a quoted fraction with the exact one (and the reference's own method)."""
     if abs(exact_value - quoted) <= 0.025:
@@ -149,12 +159,7 @@ def section_bistate(rep: Report) -> None:
                 axes[row, col].plot(ALPHA, vals, label=f"$t_p/t_n$ = {1 / r_i:g}")
         axes[0, col].set_title(f"{KINDS[kind]}, " + r"$\zeta$ = 0.3")
         axes[1, col].set_xlabel(XLABELS[kind])
-    for ax in axes.ravel():
-        ax.axhline(1.0, color="0.5", lw=0.8)
-        ax.grid(alpha=0.3)
-    axes[0, 0].set_ylabel("peak |z| / linear damper's")
-    axes[1, 0].set_ylabel("peak |x''| / linear damper's")
-    axes[0, 0].legend(fontsize=8)
+    _style_ratio_axes(axes)
     rep.figure(fig, "fig5_3_5_4_peaks_vs_alpha",
                "Figs. 5.3 and 5.4: peaks over the linear damper's (alpha = 1) against the "
                "ratio of damping coefficients, zeta = 0.3, for five bump durations.")
@@ -175,14 +180,9 @@ def section_bistate(rep: Report) -> None:
         axes[0, col].set_title(f"{KINDS[kind]}, " + r"$t_p/t_n$ = 0.1")
     for zz in zetas:  # eq. 5.9: the ideal switched damper's estimate 1/(zeta r)
         axes[1, 1].plot([0.0], [1.0 / (zz * r)], "kx")
-    for ax in axes.ravel():
-        ax.axhline(1.0, color="0.5", lw=0.8)
-        ax.grid(alpha=0.3)
-    axes[0, 0].set_ylabel("peak |z| / linear damper's")
-    axes[1, 0].set_ylabel("peak |x''| / linear damper's")
+    _style_ratio_axes(axes)
     axes[1, 0].set_xlabel(r"$\alpha_p = c_j / c_r$")
     axes[1, 1].set_xlabel(r"$\alpha_s = c_d / c_a$ (x: eq. 5.9, $1/(\zeta r)$)")
-    axes[0, 0].legend(fontsize=8)
     rep.figure(fig, "fig5_5_5_6_damping_level",
                "Figs. 5.5 and 5.6: the same at tp/tn = 0.1 for three damping levels; the "
                "crosses are eq. 5.9's estimate for the ideal switched damper.")
@@ -249,12 +249,7 @@ def section_bistate(rep: Report) -> None:
                 axes[row, col].plot(ALPHA, vals, label=KINDS[kind])
         axes[0, col].set_title(rf"$t_p/t_n$ = 0.1, $\zeta_r = \zeta_a$ = {zz:g}")
         axes[1, col].set_xlabel(r"$\alpha_p$, $\alpha_s$")
-    for ax in axes.ravel():
-        ax.axhline(1.0, color="0.5", lw=0.8)
-        ax.grid(alpha=0.3)
-    axes[0, 0].set_ylabel("peak |z| / linear damper's")
-    axes[1, 0].set_ylabel("peak |x''| / linear damper's")
-    axes[0, 0].legend(fontsize=8)
+    _style_ratio_axes(axes)
     rep.figure(fig, "fig5_7_5_8_comparison",
                "Figs. 5.7 and 5.8: the two bi-state dampers compared directly at zeta = 0.2 "
                "and 0.5 (tp/tn = 0.1).")
