@@ -853,3 +853,8 @@ def test_hybrid_and_limit_import_neither_sympy_nor_matplotlib():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == ""
+
+
+def test_friction_needs_a_breakpoint_at_zero():
+    with pytest.raises(ParameterError, match="`friction`"):
+        hybrid.PiecewiseLinearDamper((0.1,), (0.3, 0.3), friction=0.5)

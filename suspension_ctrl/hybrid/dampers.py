@@ -193,6 +193,11 @@ class PiecewiseLinearDamper:
         object.__setattr__(self, "breakpoints", tuple(float(x) for x in b))
         object.__setattr__(self, "coefficients", tuple(float(x) for x in c))
         object.__setattr__(self, "friction", v.nonnegative_scalar("friction", self.friction))
+        if self.friction and 0.0 not in self.breakpoints:
+            raise ParameterError(
+                f"`friction`: {self.friction:g} needs a breakpoint at zero velocity (the force "
+                f"jumps there), got breakpoints {list(self.breakpoints)}"
+            )
 
     @classmethod
     def from_mm(
