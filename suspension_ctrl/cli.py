@@ -31,6 +31,14 @@ bi-state dampers (SDOF or quarter car): ``zeta`` is the rebound damping ratio
 ``{"ratio", "rattle", "min_peak_acceleration"}``: the least peak acceleration (over
 ``wn^2 hb``) that any force between base and mass can achieve with ``|z| <= D hb``.
 
+``suspension-ctrl fit-damper RIG.csv [RIG2.csv ...] [--regions-per-side N] --format json``
+fits one continuous piece-wise linear damper to rig records (CSV: ``time`` [s],
+``displacement`` [mm], ``force`` [N] by default; ``--columns time=t,...``,
+``--displacement-unit mm|m``, ``--force-unit N|kN``) and prints ``{"breakpoints",
+"coefficients", "units": {"velocity": "mm/s", "coefficient": "N s/mm"},
+"rms_residual", ...}`` with the standard errors, coefficients from the most negative
+velocity region to the most positive.
+
 ``suspension-ctrl peaks --mass M --stiffness K --damping C --height H --length L
 --speed LIST`` prints physical peaks (SI units) at each speed.
 
@@ -145,6 +153,21 @@ def _build_parser() -> _Parser:
     pk.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
     pk.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table, csv or json")
+
+    fd = sub.add_parser("fit-damper", help="fit a piece-wise linear damper to rig records")
+    fd.add_argument("records", nargs="+", metavar="RIG.csv",
+                    help="rig records (CSV with a header), one per test frequency")
+    fd.add_argument("--regions-per-side", default="auto",
+                    help="linear regions on each side of zero velocity (default: chosen by "
+                    "BIC among 1-4)")
+    fd.add_argument("--columns", default=None,
+                    help="column names, e.g. time=t,displacement=x,force=F")
+    fd.add_argument("--displacement-unit", default=None, choices=["mm", "m"],
+                    help="displacement unit (default: the header's, else mm)")
+    fd.add_argument("--force-unit", default=None, choices=["N", "kN"],
+                    help="force unit (default: the header's, else N)")
+    fd.add_argument("--format", default="json", choices=["json", "table", "csv"],
+                    help="output format: json (default), table or csv")
 
     lm = sub.add_parser("limit", help="least peak acceleration any damper force can achieve")
     lm.add_argument("--ratio", type=float, required=True,
@@ -272,6 +295,23 @@ def _bistate_rows(args: argparse.Namespace, ratio: np.ndarray, zeta: np.ndarray
                                    **kw).records()
 
 
+def _fit_damper(args: argparse.Namespace) -> dict[str, Any]:
+    from suspension_ctrl.rig import fit_records, parse_columns, read_rig_csv
+
+    n = args.regions_per_side
+    if n != "auto":
+        if not n.isdigit() or not 1 <= int(n) <= 6:
+            raise ParameterError(
+                f"`--regions-per-side`: must be an integer in [1, 6] or auto, got {n!r}")
+        n = int(n)
+    columns = parse_columns(args.columns) if args.columns else None
+    records = [read_rig_csv(p, columns=columns, displacement_unit=args.displacement_unit,
+                            force_unit=args.force_unit) for p in args.records]
+    out = fit_records(records, regions_per_side=n).in_rig_units()
+    out["files"] = [str(p) for p in args.records]
+    return out
+
+
 def _limit_rows(args: argparse.Namespace) -> dict[str, Any]:
     from suspension_ctrl.limit import normalised_limit
 
@@ -354,9 +394,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "limit":
             row = _limit_rows(args)
             rows = [row]
+        elif args.command == "fit-damper":
+            row = _fit_damper(args)
+            rows = [{k: " ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in val)
+                     if isinstance(val, list) else val
+                     for k, val in row.items() if not isinstance(val, dict)}]
         else:
             rows = _peaks_rows(args)
-        if args.command == "limit" and args.format == "json":
+        if args.command in ("limit", "fit-damper") and args.format == "json":
             text = json.dumps(row, indent=2, allow_nan=False)
         else:
             text = _format(rows, args.format)

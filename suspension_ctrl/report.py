@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl import exact, report_bistate, simulate
+from suspension_ctrl import exact, report_bistate, report_rig, simulate
 from suspension_ctrl.spectra import shock_spectrum
 
 
@@ -781,6 +781,7 @@ SECTIONS: list[Callable[[Report], None]] = [
     section_forces,
     section_approximations,
     section_quarter_car,
+    report_rig.section_damper,
     report_bistate.section_bistate,
     report_bistate.section_limit,
 ]

@@ -64,7 +64,7 @@ def section_bistate(rep: Report) -> None:
     """Figures 5.2-5.8, eq. 5.5-5.10 and the quoted numbers of chapter 5."""
     plt = _plt()
     plant = hybrid.sdof_plant()
-    rep.add("## 7. Bi-state dampers (chapter 5, figures 5.2-5.8)\n")
+    rep.add("## 8. Bi-state dampers (chapter 5, figures 5.2-5.8)\n")
     rep.add(
         "Two dampers switch between two linear states. *Jounce/rebound*: `c_j = alpha_p c_r` "
         "while the damper is compressed (relative velocity `z' < 0`), `c_r` in rebound. "
@@ -288,7 +288,7 @@ def section_limit(rep: Report) -> None:
     plt = _plt()
     plant = hybrid.sdof_plant()
     r = 10.0
-    rep.add("## 8. The limit: what no damper can beat (limiting performance analysis)\n")
+    rep.add("## 9. The limit: what no damper can beat (limiting performance analysis)\n")
     rep.add(
         "For a rattle space `D` (largest `|z|` allowed) the least peak acceleration that "
         "*any* force history between base and mass can achieve is a linear programme "

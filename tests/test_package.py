@@ -31,3 +31,30 @@ def test_public_functions_document_their_parameters():
                 if p not in doc:
                     missing.append(f"{name}: parameter {p!r} not documented")
     assert not missing, missing
+
+
+def _public(module):
+    names = getattr(module, "__all__", None) or [
+        n for n, o in vars(module).items()
+        if not n.startswith("_") and getattr(o, "__module__", None) == module.__name__]
+    return [(n, getattr(module, n)) for n in names]
+
+
+def test_public_functions_of_the_submodules_document_their_parameters():
+    import importlib
+
+    missing = []
+    for mod in ("suspension_ctrl.hybrid", "suspension_ctrl.limit", "suspension_ctrl.rig",
+                "suspension_ctrl.damper_fit"):
+        module = importlib.import_module(mod)
+        for name, obj in _public(module):
+            if not inspect.isfunction(obj):
+                continue
+            doc = inspect.getdoc(obj) or ""
+            if not doc:
+                missing.append(f"{mod}.{name}: no docstring")
+                continue
+            for p in inspect.signature(obj).parameters:
+                if p not in doc:
+                    missing.append(f"{mod}.{name}: parameter {p!r} not documented")
+    assert not missing, missing

@@ -48,5 +48,14 @@ def test_chapter_5_claims_beside_the_reference_numbers(built):
     assert 2.3 < ratio["ratio"] < 2.8 and 2.3 < ratio["ratio_rk4"] < 2.8
     cut = next(c for k, c in claims.items() if "80 %" in k)["values"]
     assert abs(cut["reduction"] - 0.80) < 0.05
-    assert "## 7. Bi-state dampers" in text and "## 8. The limit" in text
+    assert "## 8. Bi-state dampers" in text and "## 9. The limit" in text
     assert "figures/limit_performance.png" in text
+
+
+def test_chapter_4_section_fits_the_example_damper(built):
+    out, text = built
+    assert "## 7. Damper characterisation on a rig" in text
+    for fig in ("fig4_6_4_7_rig_loops", "fig4_8_fitted_damper", "fitted_damper_over_the_bump"):
+        assert f"figures/{fig}.png" in text
+    # the fitted table lists the generating damper's values beside the fit (eq. 4.4)
+    assert "| slope 3 [N s/mm] |" in text and "| 5.1 |" in text

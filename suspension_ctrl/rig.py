@@ -1,0 +1,420 @@
+"""Damper test rig: harmonic tests of any damper model, rig records on disk, velocity.
+
+A hydraulic rig drives the damper with ``x(t) = X sin(2 pi f t)`` and records the force
+(reference chapter 4). :func:`harmonic_test` simulates that for any damper of the
+hybrid layer, with optional hysteresis (:class:`SeriesStiffness`: a spring in series,
+as rubber bushes or oil compressibility give; :class:`Lag`: a first-order lag of the
+force) and measurement noise. A linear damper ``c`` gives the ellipse
+``(x/X)^2 + (F/(c X w))^2 = 1`` (eq. 4.2-4.3).
+
+Records are CSV files with a header: columns ``time`` [s], ``displacement`` [mm] and
+``force`` [N] by default. A header may declare units as ``displacement [m]`` or
+``force (kN)``; :func:`read_rig_csv` also takes them as arguments. Input files are only
+read, never written.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from suspension_ctrl import _validate as v
+from suspension_ctrl.errors import ParameterError
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+TWO_PI = 2.0 * math.pi
+#: Accepted units and their factors to SI.
+UNITS = {
+    "time": {"s": 1.0, "ms": 1e-3},
+    "displacement": {"m": 1.0, "mm": 1e-3},
+    "force": {"N": 1.0, "kN": 1e3},
+}
+DEFAULT_UNITS = {"time": "s", "displacement": "mm", "force": "N"}
+_HEADER = re.compile(r"^\s*(?P<name>[^\[\(]+?)\s*(?:[\[\(]\s*(?P<unit>[^\]\)]*?)\s*[\]\)])?\s*$")
+
+
+@dataclass(frozen=True)
+class SeriesStiffness:
+    """A spring of stiffness ``k`` [N/m] in series with the damper (hysteresis)."""
+
+    stiffness: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stiffness", v.positive_scalar("stiffness", self.stiffness))
+
+
+@dataclass(frozen=True)
+class Lag:
+    """A first-order lag ``tau F' + F = f(v)`` of the damper force, ``tau`` [s]."""
+
+    tau: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "tau", v.positive_scalar("tau", self.tau))
+
+
+@dataclass(frozen=True)
+class RigRecord:
+    """One rig test: samples of time [s], displacement [m] and force [N].
+
+    Attributes
+    ----------
+    time, displacement, force : ndarray
+        SI units.
+    frequency : float or None
+        Drive frequency [Hz] when known (simulated tests).
+    source : str
+        Where the record came from (a file name or ``"simulated"``).
+    """
+
+    time: np.ndarray
+    displacement: np.ndarray
+    force: np.ndarray
+    frequency: float | None = None
+    source: str = "simulated"
+
+    @property
+    def sample_interval(self) -> float:
+        """Mean sampling interval [s]."""
+        return float((self.time[-1] - self.time[0]) / (self.time.size - 1))
+
+    def velocity(self) -> np.ndarray:
+        """Velocity [m/s] from the displacement (see :func:`velocity_from_displacement`)."""
+        return velocity_from_displacement(self.time, self.displacement)
+
+    def to_csv(self, path: str | Path, displacement_unit: str = "mm",
+               force_unit: str = "N") -> Path:
+        """Write ``time [s], displacement [unit], force [unit]`` with a header."""
+        du = _unit("displacement", displacement_unit)
+        fu = _unit("force", force_unit)
+        path = Path(path)
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(["time [s]", f"displacement [{displacement_unit}]",
+                        f"force [{force_unit}]"])
+            for t, x, f in zip(self.time, self.displacement / du, self.force / fu,
+                               strict=True):
+                w.writerow([f"{t:.6f}", f"{x:.6f}", f"{f:.4f}"])
+        return path
+
+    def plot(self, ax: Axes | None = None, kind: str = "displacement", **kwargs: Any) -> Axes:
+        """Force against displacement [mm] (``kind="displacement"``) or velocity [mm/s]."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        if kind == "displacement":
+            ax.plot(1e3 * self.displacement, self.force, **kwargs)
+            ax.set_xlabel("displacement [mm]")
+        elif kind == "velocity":
+            ax.plot(1e3 * self.velocity(), self.force, **kwargs)
+            ax.set_xlabel("velocity [mm/s]")
+        else:
+            raise ParameterError(f"`kind`: must be 'displacement' or 'velocity', got {kind!r}")
+        ax.set_ylabel("force [N]")
+        ax.grid(alpha=0.3)
+        return ax
+
+
+def _law(damper: Any):
+    if not hasattr(damper, "characteristic"):
+        raise ParameterError(
+            f"`damper`: needs a piece-wise linear damper of suspension_ctrl.hybrid, got "
+            f"{damper!r}"
+        )
+    return damper.characteristic()["after"]
+
+
+def _inverse(law) -> tuple[np.ndarray, np.ndarray]:
+    """Knots ``(force, velocity)`` of the inverse of a strictly increasing law."""
+    if np.any(law.slopes <= 0):
+        raise ParameterError("`hysteresis`: a series stiffness needs every damper slope > 0")
+    vel = np.concatenate([[-1e3], np.asarray(law.edges, float), [1e3]])  # m/s
+    return law.force(vel), vel
+
+
+def harmonic_test(
+    damper: Any,
+    amplitude: float,
+    frequency: float,
+    *,
+    cycles: int = 2,
+    samples_per_cycle: int = 500,
+    hysteresis: SeriesStiffness | Lag | None = None,
+    force_noise: float = 0.0,
+    displacement_noise: float = 0.0,
+    seed: int | None = None,
+) -> RigRecord:
+    """Simulate a harmonic rig test ``x = X sin(2 pi f t)`` of ``damper``.
+
+    Parameters
+    ----------
+    damper : damper description
+        A damper of :mod:`suspension_ctrl.hybrid.dampers` in SI units.
+    amplitude : float
+        Displacement amplitude ``X`` [m], > 0.
+    frequency : float
+        Drive frequency ``f`` [Hz], > 0.
+    cycles : int
+        Recorded cycles (after one settling cycle when there is hysteresis).
+    samples_per_cycle : int
+        Samples per cycle.
+    hysteresis : SeriesStiffness or Lag, optional
+        Compliance in series with the damper, or a lag of its force.
+    force_noise, displacement_noise : float
+        Standard deviations of Gaussian measurement noise [N] and [m].
+    seed : int, optional
+        Seed of the noise.
+
+    Returns
+    -------
+    RigRecord
+    """
+    from scipy.integrate import solve_ivp
+
+    law = _law(damper)
+    amp = v.positive_scalar("amplitude", amplitude)
+    freq = v.positive_scalar("frequency", frequency)
+    for name, val in (("cycles", cycles), ("samples_per_cycle", samples_per_cycle)):
+        if isinstance(val, bool) or int(val) != val or val < 1:
+            raise ParameterError(f"`{name}`: must be a positive integer, got {val!r}")
+    fn = v.nonnegative_scalar("force_noise", force_noise)
+    xn = v.nonnegative_scalar("displacement_noise", displacement_noise)
+    w = TWO_PI * freq
+    n = int(cycles) * int(samples_per_cycle)
+    t = np.arange(n + 1) / (freq * samples_per_cycle)
+    settle = 0.0 if hysteresis is None else 1.0 / freq
+    vel = amp * w * np.cos(w * (t + settle))
+    if hysteresis is None:
+        force = law.force(vel)
+    else:
+        if isinstance(hysteresis, SeriesStiffness):
+            f_knots, v_knots = _inverse(law)
+            k = hysteresis.stiffness
+
+            def rhs(tt, f):
+                u = np.interp(f[0], f_knots, v_knots)
+                return [k * (amp * w * math.cos(w * tt) - u)]
+        elif isinstance(hysteresis, Lag):
+            tau = hysteresis.tau
+
+            def rhs(tt, f):
+                return [(law.force(amp * w * math.cos(w * tt)) - f[0]) / tau]
+        else:
+            raise ParameterError(
+                f"`hysteresis`: must be SeriesStiffness, Lag or None, got {hysteresis!r}")
+        sol = solve_ivp(rhs, (0.0, settle + t[-1]), [float(law.force(amp * w))],
+                        method="LSODA", t_eval=t + settle, rtol=1e-9, atol=1e-6,
+                        max_step=1.0 / (freq * samples_per_cycle))
+        force = sol.y[0]
+    x = amp * np.sin(w * (t + settle))
+    rng = np.random.default_rng(seed)
+    if fn:
+        force = force + rng.normal(0.0, fn, force.size)
+    if xn:
+        x = x + rng.normal(0.0, xn, x.size)
+    return RigRecord(t, x, np.asarray(force, float), freq)
+
+
+def velocity_from_displacement(time: np.ndarray, displacement: np.ndarray) -> np.ndarray:
+    """Velocity [m/s] by a Savitzky-Golay derivative (cubic, zero phase).
+
+    The window spans about 1/25 of the record's dominant period (found from the
+    spectrum), at least 7 samples.
+
+    Parameters
+    ----------
+    time : array_like
+        Sample times [s], evenly spaced.
+    displacement : array_like
+        Displacement [m] at ``time``.
+
+    Returns
+    -------
+    ndarray
+        Velocity [m/s] at ``time``.
+    """
+    from scipy.signal import savgol_filter
+
+    t = v.as_float_array("time", time)
+    x = v.as_float_array("displacement", displacement)
+    dt = float((t[-1] - t[0]) / (t.size - 1))
+    spec = np.abs(np.fft.rfft(x - x.mean()))
+    k = int(np.argmax(spec[1:])) + 1
+    period_samples = t.size / k
+    win = int(period_samples / 25) // 2 * 2 + 1
+    win = max(win, 7)
+    if win >= t.size:
+        raise ParameterError(f"`displacement`: {t.size} samples are too few for a velocity")
+    return savgol_filter(x, win, 3, deriv=1, delta=dt)
+
+
+def _unit(kind: str, unit: str) -> float:
+    table = UNITS[kind]
+    if unit not in table:
+        raise ParameterError(
+            f"`{kind}_unit`: must be one of {', '.join(table)}, got {unit!r}")
+    return table[unit]
+
+
+def parse_columns(text: str) -> dict[str, str]:
+    """Parse ``text`` such as ``time=t,displacement=x,force=F`` into ``{"time": "t", ...}``.
+
+    Parameters
+    ----------
+    text : str
+        Comma-separated ``name=column`` pairs, names ``time``, ``displacement``, ``force``.
+    """
+    out: dict[str, str] = {}
+    for part in text.split(","):
+        if "=" not in part:
+            raise ParameterError(f"`--columns`: expected name=column pairs, got {text!r}")
+        key, val = (s.strip() for s in part.split("=", 1))
+        if key not in UNITS:
+            raise ParameterError(
+                f"`--columns`: unknown name {key!r}; use time, displacement, force")
+        if not val:
+            raise ParameterError(f"`--columns`: empty column name for {key!r}")
+        out[key] = val
+    return out
+
+
+def read_rig_csv(
+    path: str | Path,
+    *,
+    columns: Mapping[str, str] | None = None,
+    displacement_unit: str | None = None,
+    force_unit: str | None = None,
+) -> RigRecord:
+    """Read a rig record from a CSV file with a header row.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (read only).
+    columns : mapping, optional
+        File column names for ``time``, ``displacement`` and ``force`` (default those
+        names).
+    displacement_unit, force_unit : str, optional
+        ``mm`` or ``m``; ``N`` or ``kN``. Default: the unit in the header
+        (``displacement [mm]``), else mm and N. Time is in s (or ``[ms]`` in the header).
+
+    Returns
+    -------
+    RigRecord
+        In SI units.
+
+    Raises
+    ------
+    ParameterError
+        One clear message for a missing file or column, a unit that is not accepted
+        or disagrees with the header, a value that is not a number or is missing (a
+        NaN gap), time that does not increase, or too few rows.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ParameterError(f"`path`: no such file {str(p)!r}")
+    names = {k: k for k in UNITS}
+    if columns:
+        for key in columns:
+            if key not in UNITS:
+                raise ParameterError(f"`columns`: unknown name {key!r}; use time, "
+                                     "displacement, force")
+        names.update(columns)
+    with p.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ParameterError(f"{p.name}: the file is empty")
+    header = [_HEADER.match(h) for h in rows[0]]
+    parsed = [(m.group("name").strip(), (m.group("unit") or "").strip()) if m else (h, "")
+              for m, h in zip(header, rows[0], strict=True)]
+    index = {name: i for i, (name, _) in enumerate(parsed)}
+    given = {"displacement": displacement_unit, "force": force_unit, "time": None}
+    cols = {}
+    units = {}
+    for key, col in names.items():
+        if col not in index:
+            have = ", ".join(name for name, _ in parsed)
+            raise ParameterError(f"{p.name}: missing column {col!r} ({key}); the header has "
+                                 f"{have}")
+        i = index[col]
+        head_unit = parsed[i][1]
+        unit = given[key] or head_unit or DEFAULT_UNITS[key]
+        if given[key] and head_unit and given[key] != head_unit:
+            raise ParameterError(
+                f"{p.name}: column {col!r} is in {head_unit!r} by its header, but "
+                f"{key}_unit={given[key]!r} was given")
+        if unit not in UNITS[key]:
+            raise ParameterError(f"{p.name}: unit {unit!r} of column {col!r} is not "
+                                 f"accepted; use {' or '.join(UNITS[key])}")
+        cols[key], units[key] = i, unit
+    data = {k: np.empty(len(rows) - 1) for k in cols}
+    for r, row in enumerate(rows[1:], start=2):
+        for key, i in cols.items():
+            cell = row[i].strip() if i < len(row) else ""
+            if not cell:
+                raise ParameterError(f"{p.name}: line {r}, column {names[key]!r}: missing "
+                                     "value (empty); fill or cut the gap")
+            try:
+                val = float(cell)
+            except ValueError:
+                raise ParameterError(f"{p.name}: line {r}, column {names[key]!r}: not a "
+                                     f"number: {cell!r}") from None
+            if not math.isfinite(val):
+                raise ParameterError(f"{p.name}: line {r}, column {names[key]!r}: missing "
+                                     f"value ({cell or 'empty'}); fill or cut the gap")
+            data[key][r - 2] = val
+    n = len(rows) - 1
+    if n < 20:
+        raise ParameterError(f"{p.name}: {n} data rows; a rig record needs at least 20")
+    t = data["time"] * UNITS["time"][units["time"]]
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        raise ParameterError(f"{p.name}: time does not increase at line {bad[0] + 3} "
+                             f"({t[bad[0]]:g} s then {t[bad[0] + 1]:g} s)")
+    x = data["displacement"] * UNITS["displacement"][units["displacement"]]
+    f = data["force"] * UNITS["force"][units["force"]]
+    return RigRecord(t, x, f, None, p.name)
+
+
+def fit_records(records: Sequence[RigRecord], regions_per_side: int | str = "auto",
+                trim: float = 0.02):
+    """Fit one piece-wise linear damper to several rig records together.
+
+    Parameters
+    ----------
+    records : sequence of RigRecord
+        One record per test (frequency or amplitude).
+    regions_per_side : int or "auto"
+        Linear regions on each side of zero velocity; ``"auto"`` chooses by BIC
+        (:func:`suspension_ctrl.damper_fit.fit_piecewise_linear`).
+    trim : float
+        Fraction of each record dropped at both ends, where the velocity filter is
+        one-sided.
+
+    Returns
+    -------
+    suspension_ctrl.damper_fit.DamperFit
+    """
+    from suspension_ctrl.damper_fit import fit_piecewise_linear
+
+    if not records:
+        raise ParameterError("`records`: need at least one rig record")
+    vel, force = [], []
+    for rec in records:
+        vv = rec.velocity()
+        cut = int(trim * vv.size)
+        sl = slice(cut, vv.size - cut)
+        vel.append(vv[sl])
+        force.append(rec.force[sl])
+    return fit_piecewise_linear(np.concatenate(vel), np.concatenate(force),
+                                regions_per_side=regions_per_side)
