@@ -125,12 +125,25 @@ class RigRecord:
         return ax
 
 
+class _ForceLawCurve:
+    """A :class:`~suspension_ctrl.hybrid.dampers.ForceLaw` on the rig: ``f(x, v, t)``."""
+
+    def __init__(self, law) -> None:
+        self.func = law.func
+
+    def at(self, x: np.ndarray, vel: np.ndarray, t: np.ndarray) -> np.ndarray:
+        return np.array([float(self.func(a, b, c)) for a, b, c in zip(
+            np.atleast_1d(x), np.atleast_1d(vel), np.atleast_1d(t), strict=True)])
+
+
 def _law(damper: Any):
+    from suspension_ctrl.hybrid.dampers import ForceLaw
+
+    if isinstance(damper, ForceLaw):
+        return _ForceLawCurve(damper)
     if not hasattr(damper, "characteristic"):
         raise ParameterError(
-            f"`damper`: needs a piece-wise linear damper of suspension_ctrl.hybrid, got "
-            f"{damper!r}"
-        )
+            f"`damper`: needs a damper of suspension_ctrl.hybrid, got {damper!r}")
     return damper.characteristic()["after"]
 
 
@@ -159,7 +172,9 @@ def harmonic_test(
     Parameters
     ----------
     damper : damper description
-        A damper of :mod:`suspension_ctrl.hybrid.dampers` in SI units.
+        A damper of :mod:`suspension_ctrl.hybrid.dampers` in SI units; a ``ForceLaw``
+        is called as ``f(x, v, t)`` with the rig's displacement [m], velocity [m/s]
+        and time [s] (without hysteresis).
     amplitude : float
         Displacement amplitude ``X`` [m], > 0.
     frequency : float
@@ -194,7 +209,12 @@ def harmonic_test(
     t = np.arange(n + 1) / (freq * samples_per_cycle)
     settle = 0.0 if hysteresis is None else 1.0 / freq
     vel = amp * w * np.cos(w * (t + settle))
-    if hysteresis is None:
+    if isinstance(law, _ForceLawCurve):
+        if hysteresis is not None:
+            raise ParameterError("`hysteresis`: not available for a ForceLaw damper (its "
+                                 "force need not be invertible in the velocity)")
+        force = law.at(amp * np.sin(w * t), vel, t)
+    elif hysteresis is None:
         force = law.force(vel)
     else:
         if isinstance(hysteresis, SeriesStiffness):

@@ -101,7 +101,19 @@ def test_bad_test_parameters():
         with pytest.raises(ParameterError, match=f"`{name}`"):
             harmonic_test(d, **kwargs)
     with pytest.raises(ParameterError, match="`damper`"):
-        harmonic_test(hybrid.ForceLaw(lambda d, v, t: v), 0.01, 1.0)
+        harmonic_test("not a damper", 0.01, 1.0)
+    with pytest.raises(ParameterError, match="`hysteresis`"):
+        harmonic_test(hybrid.ForceLaw(lambda d, v, t: v), 0.01, 1.0, hysteresis=Lag(0.01))
+
+
+def test_force_law_on_the_rig():
+    # a damper with a displacement-dependent (position-sensitive) force, written out
+    amp, f = 0.02, 2.0
+    rec = harmonic_test(hybrid.ForceLaw(lambda d, v, t: 1000.0 * v * (1 + 10 * d * d)),
+                        amp, f)
+    w = 2 * math.pi * f
+    x, vel = amp * np.sin(w * rec.time), amp * w * np.cos(w * rec.time)
+    assert np.max(np.abs(rec.force - 1000.0 * vel * (1 + 10 * x * x))) <= 1e-9
 
 
 # --- files -------------------------------------------------------------------------
