@@ -218,8 +218,9 @@ def fit_piecewise_linear(
     regions_per_side : int or "auto"
         Number of velocity regions on each side of zero (>= 1), or ``"auto"`` to fit
         ``1 .. max_regions_per_side`` and keep the one of least BIC
-        ``n ln(RSS/n) + p ln(n)`` (``p`` slopes plus free breakpoints); counts the data
-        cannot support (too few samples per region) are left out. Default 2.
+        ``n ln(RSS/n) + p ln(n)`` (``p`` slopes plus free breakpoints) among those whose
+        slopes are all >= 0; counts the data cannot support (too few samples per region)
+        are left out. Default 2.
     max_regions_per_side : int
         Largest count tried by ``"auto"`` (>= 1); default 4.
     weights : array_like, shape (n,), optional
@@ -230,7 +231,9 @@ def fit_piecewise_linear(
     -------
     DamperFit
         Breakpoints [m/s], coefficients [N s/m], their standard errors and the
-        goodness of fit.
+        goodness of fit. The standard errors treat the residuals as independent noise:
+        a systematic misfit (the hysteresis loops of a rig test, say) biases the
+        estimates by more than they show.
 
     Raises
     ------
@@ -278,7 +281,9 @@ def fit_piecewise_linear(
         rss = max(n * fit.rms_residual**2, floor)
         criterion[regions] = n * math.log(rss / n) + _n_params(regions) * math.log(n)
         fits[regions] = fit
-    best = min(criterion, key=criterion.__getitem__)
+    # a damper dissipates: fits with a negative slope (over-fitted regions) are not chosen
+    physical = [k for k in criterion if min(fits[k].coefficients) >= 0] or list(criterion)
+    best = min(physical, key=criterion.__getitem__)
     return replace(fits[best], criterion=criterion)
 
 

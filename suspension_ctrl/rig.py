@@ -117,7 +117,7 @@ class RigRecord:
             ax.set_xlabel("displacement [mm]")
         elif kind == "velocity":
             ax.plot(1e3 * self.velocity(), self.force, **kwargs)
-            ax.set_xlabel("velocity [mm/s]")
+            ax.set_xlabel("relative velocity [mm/s]")
         else:
             raise ParameterError(f"`kind`: must be 'displacement' or 'velocity', got {kind!r}")
         ax.set_ylabel("force [N]")
@@ -407,7 +407,7 @@ def read_rig_csv(
 
 
 def fit_records(records: Sequence[RigRecord], regions_per_side: int | str = "auto",
-                trim: float = 0.02):
+                trim: float = 0.02, max_regions_per_side: int = 4):
     """Fit one piece-wise linear damper to several rig records together.
 
     Parameters
@@ -420,6 +420,8 @@ def fit_records(records: Sequence[RigRecord], regions_per_side: int | str = "aut
     trim : float
         Fraction of each record dropped at both ends, where the velocity filter is
         one-sided.
+    max_regions_per_side : int
+        Largest count tried by ``"auto"``.
 
     Returns
     -------
@@ -437,4 +439,5 @@ def fit_records(records: Sequence[RigRecord], regions_per_side: int | str = "aut
         vel.append(vv[sl])
         force.append(rec.force[sl])
     return fit_piecewise_linear(np.concatenate(vel), np.concatenate(force),
-                                regions_per_side=regions_per_side)
+                                regions_per_side=regions_per_side,
+                                max_regions_per_side=max_regions_per_side)

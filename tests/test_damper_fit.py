@@ -266,3 +266,17 @@ def test_auto_skips_counts_the_data_cannot_support():
     fit = fit_piecewise_linear(V, F, "auto", max_regions_per_side=20)
     assert sorted(fit.criterion) == list(range(1, 11))
     assert fit.regions_per_side == 1
+
+
+def test_auto_does_not_choose_a_fit_with_a_negative_slope():
+    # heavy hysteresis (a soft series spring) lets a three-region fit place a tiny
+    # region with a negative slope next to zero; "auto" must not return it
+    from suspension_ctrl.hybrid import PiecewiseLinearDamper
+    from suspension_ctrl.rig import SeriesStiffness, fit_records, harmonic_test
+
+    damper = PiecewiseLinearDamper.thesis_fitted()
+    recs = [harmonic_test(damper, 0.03, f, hysteresis=SeriesStiffness(5e5))
+            for f in (0.5, 1.0, 2.0, 4.0)]
+    fit = fit_records(recs)
+    assert min(fit.coefficients) >= 0
+    assert fit.damper.coefficients == fit.coefficients
