@@ -52,6 +52,8 @@ _CHUNK = 96
 _SUBDIVIDE = 8
 _MAX_DEPTH = 8
 _NEWTON_ITER = 60
+#: Supported frequency ratios ``r = w / wn`` of the hybrid layer.
+RATIO_RANGE = (3e-3, 1e4)
 #: Most interval refinements of the peak search in one run.
 _SUBDIVISION_BUDGET = 200_000
 #: Differences below this fraction of a row's terms are rounding, not a larger extreme.
@@ -698,7 +700,8 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, until: float = 0.0,
         velocities over ``wn hb`` (the plant's units). A :class:`ForceLaw` is
         integrated numerically (:func:`simulate_force_law`).
     ratio : float
-        ``r = w / wn = tn / tp`` [-], in [1e-3, 1e4].
+        ``r = w / wn = tn / tp`` [-], in [3e-3, 1e4] (at 1e-3 the jounce/rebound
+        switches near the bump's end pile up into a false ChatteringError).
     until : float
         Continue the exact solution at least to ``t/tp = until`` (for time histories;
         by default the run stops as soon as the peaks are settled).
@@ -718,7 +721,7 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, until: float = 0.0,
         If switches accumulate or the trajectory is held on a breakpoint.
     """
     r = v.positive_scalar("ratio", ratio)
-    v.within("ratio", np.asarray(r), 1e-3, 1e4)
+    v.within("ratio", np.asarray(r), RATIO_RANGE[0], RATIO_RANGE[1])
     if isinstance(damper, ForceLaw):
         from suspension_ctrl.hybrid.numerical import simulate_force_law
 

@@ -29,7 +29,7 @@ from suspension_ctrl.hybrid.dampers import (
     PiecewiseAffine,
     SwitchedAtBump,
 )
-from suspension_ctrl.hybrid.integrate import HybridResponse, simulate
+from suspension_ctrl.hybrid.integrate import RATIO_RANGE, HybridResponse, simulate
 from suspension_ctrl.hybrid.plants import Plant, quarter_car_plant, sdof_plant
 from suspension_ctrl.inputs import VersedSineBump
 from suspension_ctrl.params import SDOF
@@ -221,7 +221,7 @@ def bistate_spectrum(
     ----------
     ratio : array_like
         ``r = w / wn = tn / tp`` [-] (``wn`` of the linear system: ``wn1`` for the
-        quarter car), in [1e-3, 1e4].
+        quarter car), in [3e-3, 1e4].
     zeta : array_like
         Damping level [-]: the rebound ratio (``"jounce-rebound"``), the ratio after
         the bump (``"switched"``) or the linear damping ratio.
@@ -256,7 +256,7 @@ def bistate_spectrum(
     from suspension_ctrl.spectra import ShockSpectrum
 
     r = _grid("ratio", ratio, v.positive)
-    v.within("ratio", r, 1e-3, 1e4)
+    v.within("ratio", r, *RATIO_RANGE)
     z = _grid("zeta", zeta, v.nonnegative)
     a = _grid("alpha", alpha, v.nonnegative)
     if damper not in DAMPER_KINDS:
