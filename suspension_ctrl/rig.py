@@ -342,7 +342,8 @@ def read_rig_csv(
     """
     p = Path(path)
     if not p.is_file():
-        raise ParameterError(f"`path`: no such file {str(p)!r}")
+        what = "is a directory" if p.is_dir() else "no such file"
+        raise ParameterError(f"`path`: {what}: {str(p)!r}")
     names = {k: k for k in UNITS}
     if columns:
         for key in columns:
@@ -350,23 +351,29 @@ def read_rig_csv(
                 raise ParameterError(f"`columns`: unknown name {key!r}; use time, "
                                      "displacement, force")
         names.update(columns)
-    with p.open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    try:
+        with p.open(newline="", encoding="utf-8-sig") as fh:
+            rows = list(csv.reader(fh))
+    except UnicodeDecodeError:
+        raise ParameterError(f"{p.name}: not a text (UTF-8) CSV file") from None
+    except OSError as exc:
+        raise ParameterError(f"{p.name}: cannot be read ({exc.strerror or exc})") from None
     if not rows:
         raise ParameterError(f"{p.name}: the file is empty")
     header = [_HEADER.match(h) for h in rows[0]]
     parsed = [(m.group("name").strip(), (m.group("unit") or "").strip()) if m else (h, "")
               for m, h in zip(header, rows[0], strict=True)]
     index = {name: i for i, (name, _) in enumerate(parsed)}
+    folded = {name.lower(): i for i, (name, _) in enumerate(parsed)}
     given = {"displacement": displacement_unit, "force": force_unit, "time": None}
     cols = {}
     units = {}
     for key, col in names.items():
-        if col not in index:
+        i = index.get(col, folded.get(col.lower()))  # exact name, else any letter case
+        if i is None:
             have = ", ".join(name for name, _ in parsed)
             raise ParameterError(f"{p.name}: missing column {col!r} ({key}); the header has "
-                                 f"{have}")
-        i = index[col]
+                                 f"{have} (columns separated by commas)")
         head_unit = parsed[i][1]
         unit = given[key] or head_unit or DEFAULT_UNITS[key]
         if given[key] and head_unit and given[key] != head_unit:

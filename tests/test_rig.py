@@ -265,3 +265,19 @@ def hybrid_sdof():
     from suspension_ctrl.params import SDOF
 
     return SDOF.from_physical(300.0, 2.0e4, 0.0)
+
+
+def test_header_variants_and_unreadable_files(tmp_path):
+    body = "".join(f"{i * 0.01},{math.sin(i * 0.3)},{math.cos(i * 0.3)}\n" for i in range(40))
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes("\ufefftime,displacement,force\n".encode() + body.encode())
+    upper = _write(tmp_path / "upper.csv", "Time [s],Displacement [mm],Force [N]\n" + body)
+    for path in (bom, upper):
+        rec = read_rig_csv(path)
+        assert rec.force[3] == pytest.approx(math.cos(0.9))
+    binary = tmp_path / "binary.csv"
+    binary.write_bytes(b"\xff\xfe\x00\x01" * 50)
+    with pytest.raises(ParameterError, match="not a text"):
+        read_rig_csv(binary)
+    with pytest.raises(ParameterError, match="is a directory"):
+        read_rig_csv(tmp_path)
