@@ -405,7 +405,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             text = json.dumps(row, indent=2, allow_nan=False)
         else:
             text = _format(rows, args.format)
-    except (_UsageError, ParameterError, SimulationError) as exc:
+    except (_UsageError, ParameterError, SimulationError, ArithmeticError) as exc:
         msg = str(exc).replace("\n", " ")
         print(f"{PROG}: error: {msg}", file=sys.stderr)
         return 2

@@ -680,10 +680,18 @@ def _without_null_edges(law: PiecewiseAffine) -> PiecewiseAffine:
     return law
 
 
+#: Largest damping ratio (coefficient over the plant's critical one) supported.
+MAX_DAMPING_RATIO = 1e3
+
+
 def _check_laws(laws: dict[str, PiecewiseAffine]) -> None:
     for law in laws.values():
         if np.any(law.slopes < 0):
             raise ParameterError(f"damper coefficients must be >= 0, got {law.slopes.tolist()}")
+        if np.any(law.slopes > MAX_DAMPING_RATIO):
+            raise ParameterError(
+                f"`damper`: damping ratios up to {MAX_DAMPING_RATIO:g} are supported, got "
+                f"{float(np.max(law.slopes)):g} (coefficient over the critical one)")
 
 
 def simulate(plant: Plant, damper: Damper, ratio: float, *, until: float = 0.0,

@@ -203,10 +203,11 @@ def sweep(r: np.ndarray, zeta_table: np.ndarray, edges: bool) -> tuple[dict, np.
     null = np.all(zeta_table == 0.0, axis=2)  # (point, phase)
     periodic_left = np.where(after_max == 0.0, TWO_PI, np.inf)  # undamped after the bump
     active = np.arange(n)
+    stalled = np.zeros(n, int)  # consecutive rounds without progress
     rounds = 0
     while active.size:
         rounds += 1
-        if rounds > 20000:
+        if rounds > 5000:
             redo[active] = True
             break
         i = active
@@ -283,6 +284,10 @@ def sweep(r: np.ndarray, zeta_table: np.ndarray, edges: bool) -> tuple[dict, np.
         ph = phase[i]
         _update(vmax, vmin, tmax, tmin, ph, i, qv, tt, theta[i], valid)
         bad |= _interior(seg, vmax, vmin, tmax, tmin, ph, i, qv, qd, tt, theta[i], valid, zt)
+        # a point that does not advance (a switch found at its own start) is handed over
+        still = t_end <= 1e-12 * np.maximum(1.0, np.abs(theta[i]))
+        stalled[i] = np.where(still, stalled[i] + 1, 0)
+        bad |= stalled[i] >= 3
         # advance
         z[i], v[i] = zse[0], zse[1]
         theta[i] = theta[i] + t_end

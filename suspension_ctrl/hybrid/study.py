@@ -262,6 +262,13 @@ def bistate_spectrum(
     if damper not in DAMPER_KINDS:
         raise ParameterError(f"`damper`: must be one of {', '.join(DAMPER_KINDS)}, "
                              f"got {damper!r}")
+    from suspension_ctrl.hybrid.integrate import MAX_DAMPING_RATIO
+
+    top = float(np.max(z) * max(1.0, float(np.max(a)) if damper != "linear" else 1.0))
+    if top > MAX_DAMPING_RATIO:
+        raise ParameterError(
+            f"`zeta`/`alpha`: damping ratios up to {MAX_DAMPING_RATIO:g} are supported, "
+            f"got {top:g}")
     if damper == "linear" and a.size > 1:
         raise ParameterError(f"`alpha`: the linear damper takes no alpha, got {a.tolist()}")
     if model == "sdof":
