@@ -61,6 +61,15 @@ def nonnegative_scalar(name: str, value: object) -> float:
     return float(arr)
 
 
+def integer(name: str, value: object, minimum: int) -> int:
+    """Check an integer ``value >= minimum`` (bools refused)."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise ParameterError(f"`{name}`: must be an integer, got {value!r}")
+    if value < minimum:
+        raise ParameterError(f"`{name}`: must be >= {minimum}, got {value}")
+    return int(value)
+
+
 def within(name: str, arr: np.ndarray, lo: float, hi: float) -> None:
     """Check ``lo <= arr <= hi`` element-wise (the supported range of a parameter)."""
     mask = (arr < lo) | (arr > hi)

@@ -255,7 +255,7 @@ def fit_piecewise_linear(
             raise ParameterError("`weights`: at least one weight must be > 0, got all zero")
     keep = w > 0
     vel, frc, w = vel[keep], frc[keep], w[keep] / np.mean(w[keep])
-    max_r = _check_int("max_regions_per_side", max_regions_per_side, 1)
+    max_r = v.integer("max_regions_per_side", max_regions_per_side, 1)
     auto = isinstance(regions_per_side, str) and regions_per_side == "auto"
     if not auto:
         if isinstance(regions_per_side, str):
@@ -263,7 +263,7 @@ def fit_piecewise_linear(
                 f"`regions_per_side`: must be a positive integer or 'auto', got "
                 f"{regions_per_side!r}"
             )
-        regions = _check_int("regions_per_side", regions_per_side, 1)
+        regions = v.integer("regions_per_side", regions_per_side, 1)
         _check_samples(vel, regions)
         return _fit(vel, frc, w, regions)
 
@@ -300,13 +300,6 @@ def _data(velocity: Any, force: Any) -> tuple[np.ndarray, np.ndarray]:
         )
     return vel, frc
 
-
-def _check_int(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise ParameterError(f"`{name}`: must be a positive integer, got {value!r}")
-    if value < minimum:
-        raise ParameterError(f"`{name}`: must be >= {minimum}, got {value}")
-    return int(value)
 
 
 def _n_params(regions: int) -> int:

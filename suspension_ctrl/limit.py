@@ -691,13 +691,6 @@ def _solve_level(prob: _Problem, nodes: np.ndarray, lower_terminal: bool, method
 
 
 # --------------------------------------------------------------------------- checks
-def _check_int(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise ParameterError(f"`{name}`: must be an integer, got {value!r}")
-    if value < minimum:
-        raise ParameterError(f"`{name}`: must be >= {minimum}, got {value}")
-    return int(value)
-
 
 def _check_tol(tol: object) -> float:
     t = v.positive_scalar("tol", tol)
@@ -802,8 +795,8 @@ def limiting_acceleration(
     d = v.positive_scalar("rattle", rattle)
     tol = _check_tol(tol)
     method = _check_method(method)
-    max_intervals = _check_int("max_intervals", max_intervals, 8)
-    fixed_n = None if n_intervals is None else _check_int("n_intervals", n_intervals, 8)
+    max_intervals = v.integer("max_intervals", max_intervals, 8)
+    fixed_n = None if n_intervals is None else v.integer("n_intervals", n_intervals, 8)
     a_ref = motion.reference_acceleration(d)
     atol = 0.01 * tol * a_ref if atol is None else v.nonnegative_scalar("atol", atol)
     settle = motion.settle_time

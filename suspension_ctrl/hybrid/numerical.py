@@ -87,6 +87,18 @@ def _outputs(plant: Plant, force, states: np.ndarray, theta: np.ndarray, r: floa
     return {k: out[j] for j, k in enumerate(plant.outputs)}
 
 
+def _rhs(plant: Plant, force, r: float):
+    """State derivative ``rhs(theta, x, on)`` of ``plant`` with the damper ``force``."""
+
+    def rhs(th, x, on):
+        u = _input(r, th, on)
+        vel = plant.g @ x + plant.h @ u
+        f = force(_travel(plant, x, u), vel, th, on)
+        return plant.a @ x + plant.bu @ u - plant.e * f
+
+    return rhs
+
+
 def _travel(plant: Plant, x: np.ndarray, u: np.ndarray) -> float:
     """Relative displacement across the damper (the integral of ``v``)."""
     if plant.name == "sdof":
@@ -129,11 +141,7 @@ def simulate_force_law(
     th_stop = v.positive_scalar("duration", duration) * end
     n = plant.n
 
-    def rhs(th, x, on):
-        u = _input(r, th, on)
-        vel = plant.g @ x + plant.h @ u
-        f = force(_travel(plant, x, u), vel, th, on)
-        return plant.a @ x + plant.bu @ u - plant.e * f
+    rhs = _rhs(plant, force, r)
 
     events = []
     for e in edges:
@@ -240,11 +248,7 @@ def rk4_thesis(
     end = TWO_PI / r
     h = end / n_per
 
-    def rhs(th, x, on):
-        u = _input(r, th, on)
-        vel = plant.g @ x + plant.h @ u
-        f = force(_travel(plant, x, u), vel, th, on)
-        return plant.a @ x + plant.bu @ u - plant.e * f
+    rhs = _rhs(plant, force, r)
 
     x = np.zeros(plant.n)
     states = np.zeros((plant.n, n_steps + 1))

@@ -131,19 +131,19 @@ def bump_response(system: SDOF | QuarterCar, damper: Damper, bump: VersedSineBum
             values={k: x * scales[k] for k, x in res.values.items()},
             peaks={k: x * scales[k] for k, x in res.peaks.items()},
         )
-    return HybridResponse(
-        plant=res.plant, ratio=res.ratio, outputs=res.outputs, segments=res.segments,
-        switch_times=res.switch_times / res._time_scale * tscale,
-        switch_residuals=res.switch_residuals * wn * hb, modes=res.modes,
+    to_s = tscale / res._time_scale
+    return dataclasses.replace(
+        res,
+        switch_times=res.switch_times * to_s,
+        switch_residuals=res.switch_residuals * wn * hb,
         maxima={k: x * scales[k] for k, x in res.maxima.items()},
         minima={k: x * scales[k] for k, x in res.minima.items()},
-        max_times={k: x / res._time_scale * tscale for k, x in res.max_times.items()},
-        min_times={k: x / res._time_scale * tscale for k, x in res.min_times.items()},
+        max_times={k: x * to_s for k, x in res.max_times.items()},
+        min_times={k: x * to_s for k, x in res.min_times.items()},
         primary={k: x * scales[k] for k, x in res.primary.items()},
         residual={k: x * scales[k] for k, x in res.residual.items()},
         settle_bound={k: x * scales[k] for k, x in res.settle_bound.items()},
-        time_unit="s", scales=scales, _time_scale=tscale, _modes=res._modes,
-        _end_theta=res._end_theta,
+        time_unit="s", scales=scales, _time_scale=tscale,
     )
 
 
@@ -162,13 +162,6 @@ def make_damper(kind: str, zeta: float, alpha: float | None) -> Damper:
     if kind == "switched":
         return SwitchedAtBump(zeta, alpha)
     raise ParameterError(f"`damper`: must be one of {', '.join(DAMPER_KINDS)}, got {kind!r}")
-
-
-def _grid(name: str, values: object, check) -> np.ndarray:
-    arr = np.atleast_1d(check(name, values))
-    if arr.ndim != 1 or arr.size == 0:
-        raise ParameterError(f"`{name}`: must be a scalar or a non-empty 1-D list")
-    return arr
 
 
 def _sdof_sweep(r, z, a, damper, data, names) -> list[tuple[int, int, int]]:
@@ -253,12 +246,12 @@ def bistate_spectrum(
     """
     import xarray as xr
 
-    from suspension_ctrl.spectra import ShockSpectrum
+    from suspension_ctrl.spectra import ShockSpectrum, _as_grid
 
-    r = _grid("ratio", ratio, v.positive)
+    r = _as_grid("ratio", ratio, v.positive)
     v.within("ratio", r, *RATIO_RANGE)
-    z = _grid("zeta", zeta, v.nonnegative)
-    a = _grid("alpha", alpha, v.nonnegative)
+    z = _as_grid("zeta", zeta, v.nonnegative)
+    a = _as_grid("alpha", alpha, v.nonnegative)
     if damper not in DAMPER_KINDS:
         raise ParameterError(f"`damper`: must be one of {', '.join(DAMPER_KINDS)}, "
                              f"got {damper!r}")
