@@ -39,6 +39,16 @@ fits one continuous piece-wise linear damper to rig records (CSV: ``time`` [s],
 "rms_residual", ...}`` with the standard errors, coefficients from the most negative
 velocity region to the most positive.
 
+``suspension-ctrl fit-ride RECORDS... --bump trapezoid:0.45:0.06 --format json`` reads
+one ride record per run (CSV: ``time`` [s], ``front_body``, ``front_axle``,
+``rear_body``, ``rear_axle`` [m/s^2, or g with ``--unit g``], ``pulses``; renamed
+with ``--columns``), takes each run's speed from its pulses (``--pulses-per-metre``)
+or ``--speed`` [m/s], and prints ``{"runs": [{"file", "speed", "front": {...},
+"rear": {...}}], "fit": {"front": {"body_frequency_hz", "damping_ratio",
+"wheel_hop_frequency_hz", ...}, "rear": {...}}}`` in SI units with standard errors
+(``<key>_stderr``). ``--bump`` is ``trapezoid:LENGTH:HEIGHT[:TOP]`` (TOP the flat top,
+default LENGTH/3) or ``versed-sine:LENGTH:HEIGHT`` [m].
+
 ``suspension-ctrl peaks --mass M --stiffness K --damping C --height H --length L
 --speed LIST`` prints physical peaks (SI units) at each speed.
 
@@ -49,6 +59,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -168,6 +179,33 @@ def _build_parser() -> _Parser:
                     help="force unit (default: the header's, else N)")
     fd.add_argument("--format", default="json", choices=["json", "table", "csv"],
                     help="output format: json (default), table or csv")
+
+    fr = sub.add_parser("fit-ride", help="peaks, modes and the quarter car that fits ride "
+                        "records over a bump")
+    fr.add_argument("records", nargs="+", metavar="RECORD.csv",
+                    help="ride records (CSV with a header), one per run")
+    fr.add_argument("--bump", required=True,
+                    help="bump profile [m]: trapezoid:LENGTH:HEIGHT[:TOP] (TOP default "
+                    "LENGTH/3) or versed-sine:LENGTH:HEIGHT")
+    fr.add_argument("--pulses-per-metre", type=float, default=None,
+                    help="calibration of the pulses channel [1/m] (the reference's was 55)")
+    fr.add_argument("--speed", default=None,
+                    help="speed of each run [m/s] instead of the pulses: one value, or one "
+                    "per record (a,b,c)")
+    fr.add_argument("--unit", default=None, choices=["m/s^2", "g"],
+                    help="acceleration unit (default: the header's, else m/s^2)")
+    fr.add_argument("--columns", default=None,
+                    help="column names, e.g. time=t,front_body=fb,front_axle=fa,pulses=p")
+    fr.add_argument("--model", default="quarter-car", choices=["quarter-car", "sdof"],
+                    help="model to fit (default quarter-car)")
+    fr.add_argument("--cutoff", type=float, default=50.0,
+                    help="zero-phase low-pass cut-off [Hz] (default 50)")
+    fr.add_argument("--acquisition-filter", type=float, default=None,
+                    help="cut-off [Hz] of the recorder's causal anti-aliasing filter, if "
+                    "known (4th-order Butterworth): modelled in the history fit")
+    fr.add_argument("--format", default="json", choices=["json", "table", "csv"],
+                    help="output format: json (default, every key), table or csv (one row "
+                    "per run and axle)")
 
     lm = sub.add_parser("limit", help="least peak acceleration any damper force can achieve")
     lm.add_argument("--ratio", type=float, required=True,
@@ -312,6 +350,58 @@ def _fit_damper(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
+def _fit_ride(args: argparse.Namespace) -> dict[str, Any]:
+    from suspension_ctrl.inputs import parse_bump
+    from suspension_ctrl.ride import parse_columns, read_ride_csv
+    from suspension_ctrl.ride_fit import analyse_run, fit_ride
+
+    bump = parse_bump(args.bump)
+    if (args.speed is None) == (args.pulses_per_metre is None):
+        raise ParameterError("give either `--pulses-per-metre` (speed from the pulses "
+                             "channel) or `--speed`, not both or neither")
+    n = len(args.records)
+    speeds: list[float | None] = [None] * n
+    if args.speed is not None:
+        values = parse_list("--speed", args.speed)
+        _check("--speed", values, lambda a: a > 0, "> 0")
+        if values.size not in (1, n):
+            raise ParameterError(f"`--speed`: give one speed or one per record ({n}), got "
+                                 f"{values.size}")
+        speeds = [float(x) for x in np.broadcast_to(values, (n,))]
+    else:
+        _check("--pulses-per-metre", np.array([args.pulses_per_metre]), lambda a: a > 0,
+               "> 0")
+    _check("--cutoff", np.array([args.cutoff]), lambda a: a > 0, "> 0")
+    columns = parse_columns(args.columns) if args.columns else None
+    runs = []
+    for path, speed in zip(args.records, speeds, strict=True):
+        rec = read_ride_csv(path, columns=columns, unit=args.unit)
+        runs.append(analyse_run(rec, bump, speed=speed,
+                                pulses_per_metre=None if speed else args.pulses_per_metre,
+                                cutoff_hz=args.cutoff))
+    runs = [dataclasses.replace(run, source=str(path))
+            for run, path in zip(runs, args.records, strict=True)]
+    if args.acquisition_filter is not None:
+        _check("--acquisition-filter", np.array([args.acquisition_filter]), lambda a: a > 0,
+               "> 0")
+    return fit_ride(runs, bump, model=args.model, cutoff_hz=args.cutoff,
+                    acquisition_filter_hz=args.acquisition_filter).to_dict()
+
+
+def _ride_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
+    rows = []
+    for run in result["runs"]:
+        for axle in ("front", "rear"):
+            if axle not in run:
+                continue
+            row = {"file": run["file"], "speed": run["speed"], "axle": axle}
+            row.update({k: run[axle][k] for k in (
+                "peak_body_acceleration", "peak_axle_acceleration", "body_frequency_hz",
+                "body_damping_ratio", "wheel_hop_frequency_hz")})
+            rows.append(row)
+    return rows
+
+
 def _limit_rows(args: argparse.Namespace) -> dict[str, Any]:
     from suspension_ctrl.limit import normalised_limit
 
@@ -399,9 +489,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             rows = [{k: " ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in val)
                      if isinstance(val, list) else val
                      for k, val in row.items() if not isinstance(val, dict)}]
+        elif args.command == "fit-ride":
+            row = _fit_ride(args)
+            rows = _ride_rows(row)
         else:
             rows = _peaks_rows(args)
-        if args.command in ("limit", "fit-damper") and args.format == "json":
+        if args.command in ("limit", "fit-damper", "fit-ride") and args.format == "json":
             text = json.dumps(row, indent=2, allow_nan=False)
         else:
             text = _format(rows, args.format)

@@ -29,22 +29,20 @@ SDOF_INPUTS = ("y", "y_dot")
 SDOF_OUTPUTS = ("x", "x_dot", "x_ddot", "z", "z_dot", "spring_force", "damper_force")
 
 
-def sdof_statespace(system: SDOF) -> control.StateSpace:
-    """State-space model of the base-excited SDOF.
+def sdof_matrices(system: SDOF) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """State-space ``(A, B, C, D)`` of the base-excited SDOF, signals as in the module.
 
     Parameters
     ----------
     system : SDOF
-        Physical or modal parameters; use ``SDOF(wn=1.0, zeta=...)`` for the
-        normalised model (time in units of ``1/wn``, forces per unit ``m wn**2``).
+        Physical or modal parameters (SI).
 
     Returns
     -------
-    control.StateSpace
-        Named states, inputs and outputs as in the module docstring.
+    tuple of ndarray
+        Shapes ``(2, 2)``, ``(2, 2)``, ``(7, 2)``, ``(7, 2)``; inputs ``y`` [m] and
+        ``y_dot`` [m/s], outputs ``SDOF_OUTPUTS``.
     """
-    import control
-
     m, k, c = system.mass, system.stiffness, system.damping
     a = np.array([[0.0, 1.0], [-k / m, -c / m]])
     b = np.array([[0.0, 0.0], [k / m, c / m]])
@@ -70,6 +68,26 @@ def sdof_statespace(system: SDOF) -> control.StateSpace:
             [0.0, c],
         ]
     )
+    return a, b, cm, d
+
+
+def sdof_statespace(system: SDOF) -> control.StateSpace:
+    """State-space model of the base-excited SDOF.
+
+    Parameters
+    ----------
+    system : SDOF
+        Physical or modal parameters; use ``SDOF(wn=1.0, zeta=...)`` for the
+        normalised model (time in units of ``1/wn``, forces per unit ``m wn**2``).
+
+    Returns
+    -------
+    control.StateSpace
+        Named states, inputs and outputs as in the module docstring.
+    """
+    import control
+
+    a, b, cm, d = sdof_matrices(system)
     return control.ss(
         a,
         b,

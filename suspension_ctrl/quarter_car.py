@@ -116,6 +116,68 @@ class QuarterCar:
         ks = wn1**2 * ms * (1 + kr) / kr
         return cls(ms, mr * ms, ks, 2 * z * math.sqrt(ms * ks), kr * ks)
 
+    @classmethod
+    def from_frequencies(
+        cls,
+        *,
+        body_frequency: float,
+        wheel_hop_frequency: float,
+        zeta: float,
+        mass_ratio: float = 0.1,
+        sprung_mass: float = 1.0,
+    ) -> QuarterCar:
+        """Build from the bounce and wheel-hop estimates (eq. 3.19, 3.21) [Hz].
+
+        With ``S = (ks + kt) / ms = mass_ratio * wh**2`` and ``ks kt / ms**2 = w1**2 S``,
+        ``ks`` and ``kt`` are the roots of ``k**2 - S k + w1**2 S = 0`` (times ``ms``);
+        the suspension takes the softer one.
+
+        Parameters
+        ----------
+        body_frequency : float
+            ``fn1 = sqrt(ks kt / ((ks + kt) ms)) / (2 pi)`` [Hz], > 0.
+        wheel_hop_frequency : float
+            ``sqrt((ks + kt) / mu) / (2 pi)`` [Hz]; needs ``mass_ratio * fh**2 >
+            4 fn1**2``.
+        zeta : float
+            ``cs / (2 sqrt(ms ks))`` [-], >= 0.
+        mass_ratio : float
+            ``mu / ms`` [-], > 0.
+        sprung_mass : float
+            ``ms`` [kg], > 0.
+
+        Raises
+        ------
+        ParameterError
+            If no real stiffnesses give these frequencies.
+        """
+        f1 = v.positive_scalar("body_frequency", body_frequency)
+        fh = v.positive_scalar("wheel_hop_frequency", wheel_hop_frequency)
+        mr = v.positive_scalar("mass_ratio", mass_ratio)
+        ms = v.positive_scalar("sprung_mass", sprung_mass)
+        z = v.nonnegative_scalar("zeta", zeta)
+        w1, wh = 2 * math.pi * f1, 2 * math.pi * fh
+        total = mr * wh**2
+        disc = total * (total - 4 * w1**2)
+        if not disc > 0:
+            raise ParameterError(
+                f"`wheel_hop_frequency`: {fh:g} Hz is too low for a body frequency of "
+                f"{f1:g} Hz at mass_ratio={mr:g}: needs mass_ratio * fh**2 > 4 fn1**2, "
+                f"i.e. fh > {2 * f1 / math.sqrt(mr):.4g} Hz")
+        ks = 0.5 * (total - math.sqrt(disc)) * ms
+        kt = total * ms - ks
+        return cls(ms, mr * ms, ks, 2 * z * math.sqrt(ms * ks), kt)
+
+    @property
+    def mass_ratio(self) -> float:
+        """``mu / ms`` [-]."""
+        return self.unsprung_mass / self.sprung_mass
+
+    @property
+    def stiffness_ratio(self) -> float:
+        """``kt / ks`` [-]."""
+        return self.tyre_stiffness / self.suspension_stiffness
+
     # reference estimates --------------------------------------------------------
     @property
     def bounce_wn(self) -> float:

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import csv
 import math
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from suspension_ctrl import _validate as v
+from suspension_ctrl._table import read_table
 from suspension_ctrl.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -39,7 +39,6 @@ UNITS = {
     "force": {"N": 1.0, "kN": 1e3},
 }
 DEFAULT_UNITS = {"time": "s", "displacement": "mm", "force": "N"}
-_HEADER = re.compile(r"^\s*(?P<name>[^\[\(]+?)\s*(?:[\[\(]\s*(?P<unit>[^\]\)]*?)\s*[\]\)])?\s*$")
 
 
 @dataclass(frozen=True)
@@ -340,10 +339,6 @@ def read_rig_csv(
         or disagrees with the header, a value that is not a number or is missing (a
         NaN gap), time that does not increase, or too few rows.
     """
-    p = Path(path)
-    if not p.is_file():
-        what = "is a directory" if p.is_dir() else "no such file"
-        raise ParameterError(f"`path`: {what}: {str(p)!r}")
     names = {k: k for k in UNITS}
     if columns:
         for key in columns:
@@ -351,66 +346,31 @@ def read_rig_csv(
                 raise ParameterError(f"`columns`: unknown name {key!r}; use time, "
                                      "displacement, force")
         names.update(columns)
-    try:
-        with p.open(newline="", encoding="utf-8-sig") as fh:
-            rows = list(csv.reader(fh))
-    except UnicodeDecodeError:
-        raise ParameterError(f"{p.name}: not a text (UTF-8) CSV file") from None
-    except OSError as exc:
-        raise ParameterError(f"{p.name}: cannot be read ({exc.strerror or exc})") from None
-    if not rows:
-        raise ParameterError(f"{p.name}: the file is empty")
-    header = [_HEADER.match(h) for h in rows[0]]
-    parsed = [(m.group("name").strip(), (m.group("unit") or "").strip()) if m else (h, "")
-              for m, h in zip(header, rows[0], strict=True)]
-    index = {name: i for i, (name, _) in enumerate(parsed)}
-    folded = {name.lower(): i for i, (name, _) in enumerate(parsed)}
+    table = read_table(path)
     given = {"displacement": displacement_unit, "force": force_unit, "time": None}
     cols = {}
     units = {}
     for key, col in names.items():
-        i = index.get(col, folded.get(col.lower()))  # exact name, else any letter case
+        i = table.find(col)
         if i is None:
-            have = ", ".join(name for name, _ in parsed)
-            raise ParameterError(f"{p.name}: missing column {col!r} ({key}); the header has "
-                                 f"{have} (columns separated by commas)")
-        head_unit = parsed[i][1]
+            raise table.missing(col, key)
+        head_unit = table.unit(i)
         unit = given[key] or head_unit or DEFAULT_UNITS[key]
         if given[key] and head_unit and given[key] != head_unit:
             raise ParameterError(
-                f"{p.name}: column {col!r} is in {head_unit!r} by its header, but "
+                f"{table.name}: column {col!r} is in {head_unit!r} by its header, but "
                 f"{key}_unit={given[key]!r} was given")
         if unit not in UNITS[key]:
-            raise ParameterError(f"{p.name}: unit {unit!r} of column {col!r} is not "
+            raise ParameterError(f"{table.name}: unit {unit!r} of column {col!r} is not "
                                  f"accepted; use {' or '.join(UNITS[key])}")
-        cols[key], units[key] = i, unit
-    data = {k: np.empty(len(rows) - 1) for k in cols}
-    for r, row in enumerate(rows[1:], start=2):
-        for key, i in cols.items():
-            cell = row[i].strip() if i < len(row) else ""
-            if not cell:
-                raise ParameterError(f"{p.name}: line {r}, column {names[key]!r}: missing "
-                                     "value (empty); fill or cut the gap")
-            try:
-                val = float(cell)
-            except ValueError:
-                raise ParameterError(f"{p.name}: line {r}, column {names[key]!r}: not a "
-                                     f"number: {cell!r}") from None
-            if not math.isfinite(val):
-                raise ParameterError(f"{p.name}: line {r}, column {names[key]!r}: missing "
-                                     f"value ({cell or 'empty'}); fill or cut the gap")
-            data[key][r - 2] = val
-    n = len(rows) - 1
-    if n < 20:
-        raise ParameterError(f"{p.name}: {n} data rows; a rig record needs at least 20")
+        cols[key], units[key] = (i, col), unit
+    data = table.numbers(cols)
+    table.require_rows(20, "a rig record")
     t = data["time"] * UNITS["time"][units["time"]]
-    bad = np.flatnonzero(np.diff(t) <= 0)
-    if bad.size:
-        raise ParameterError(f"{p.name}: time does not increase at line {bad[0] + 3} "
-                             f"({t[bad[0]]:g} s then {t[bad[0] + 1]:g} s)")
+    table.require_increasing(t)
     x = data["displacement"] * UNITS["displacement"][units["displacement"]]
     f = data["force"] * UNITS["force"][units["force"]]
-    return RigRecord(t, x, f, None, p.name)
+    return RigRecord(t, x, f, None, table.name)
 
 
 def fit_records(records: Sequence[RigRecord], regions_per_side: int | str = "auto",

@@ -1,0 +1,804 @@
+"""Measured ride over a bump: per-run analysis and the model that fits a set of runs.
+
+The pipeline of reference section 3.5, without the hand work:
+
+1. :func:`analyse_run` takes a :class:`~suspension_ctrl.ride.RideRecord`: the speed
+   (from the pulse channel and its calibration, or given), a zero-phase low-pass, the
+   baseline before the bump removed, the bump's arrival detected on each axle, the peak
+   body and axle accelerations during and after the passage, the body mode from the
+   free response (a damped-sinusoid fit, and the peak spacing beside it) and the wheel
+   hop from the axle's spectrum.
+2. :func:`fit_ride` fits the model (quarter car, or SDOF) to a set of runs at several
+   speeds, per axle, in three passes: the damping ratio alone on the peak
+   accelerations, the frequencies held at the modal estimates; then every parameter on
+   the peaks; then every parameter on the time histories, each run with its own time
+   offset. The model's peaks are exact (:mod:`suspension_ctrl.road`); its histories are
+   exact at the record's sample times and low-passed like the record.
+
+Quarter-car parameters are those of :meth:`QuarterCar.from_frequencies`: the bounce
+estimate ``fn1`` (eq. 3.19) as ``body_frequency_hz``, ``zeta = cs / (2 sqrt(ms ks))``
+(eq. 3.20) as ``damping_ratio``, the wheel-hop estimate ``sqrt((ks + kt) / mu)``
+(eq. 3.21) as ``wheel_hop_frequency_hz``, and ``mass_ratio = mu / ms``. The exact
+modes of the fitted car (:meth:`QuarterCar.modes`) are what the modal estimates
+measure; they differ from these parameters by the coupling of the two masses.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from suspension_ctrl import _validate as v
+from suspension_ctrl import ride
+from suspension_ctrl.errors import ParameterError, SimulationError
+from suspension_ctrl.inputs import SampledProfile, TrapezoidBump, VersedSineBump
+from suspension_ctrl.params import SDOF
+from suspension_ctrl.quarter_car import QuarterCar
+from suspension_ctrl.road import road_response
+
+Profile = VersedSineBump | TrapezoidBump | SampledProfile
+MODELS = ("quarter-car", "sdof")
+#: Time [s] before the detected arrival included in a history fit.
+LEAD = 0.1
+#: Body periods after the passage included in a history fit.
+FREE_PERIODS = 2.5
+#: The wheel hop is looked for above this frequency [Hz] (body modes lie below).
+WHEEL_HOP_MIN_HZ = 4.0
+#: Wheel-hop periods after the passage before the body's free response is fitted.
+HOP_PERIODS = 3.0
+#: Length [s] of the free response fitted for the body mode.
+FREE_TIME = 3.0
+#: Length [s] of the axle's free response fitted for the wheel hop.
+HOP_WINDOW = 1.0
+
+
+# --- one run -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class AxleRun:
+    """One axle of one run: its peaks, modal estimates and the samples a fit uses.
+
+    Attributes
+    ----------
+    peaks : dict
+        :func:`suspension_ctrl.ride.extract_peaks`'s keys [s, m/s^2].
+    body_mode, body_peak_spacing : ModalEstimate
+        Body mode from the body's free response once the wheel hop has died away:
+        damped-sinusoid fit and peak spacing (standard errors inflated for the
+        low-passed noise, see :data:`NOISE_CORRELATION`).
+    wheel_hop_mode : ModalEstimate
+        Wheel-hop mode from a two-mode damped-sinusoid fit of the axle's free response
+        just after the passage (the mode above :data:`WHEEL_HOP_MIN_HZ`).
+    wheel_hop_spectral_peak_hz, wheel_hop_bandwidth_hz : float
+        Largest peak of the spectrum of the same free response (rectangular window) and
+        its half-power bandwidth [Hz]: the reference's method, which gives the *damped*
+        frequency ``fn sqrt(1 - zeta**2)``.
+    time, body, axle : ndarray
+        The window a history fit uses: times [s] from the record's start and the
+        filtered, baseline-corrected accelerations [m/s^2].
+    """
+
+    peaks: dict[str, float]
+    body_mode: Any
+    body_peak_spacing: Any
+    wheel_hop_mode: Any
+    wheel_hop_spectral_peak_hz: float
+    wheel_hop_bandwidth_hz: float
+    time: np.ndarray = field(repr=False)
+    body: np.ndarray = field(repr=False)
+    axle: np.ndarray = field(repr=False)
+
+    @property
+    def arrival(self) -> float:
+        """Detected time [s] the axle meets the bump, from the record's start."""
+        return self.peaks["arrival_time"]
+
+    def summary(self) -> dict[str, float]:
+        """Peaks and modal estimates as a flat dict (SI, frequencies in Hz)."""
+        out = dict(self.peaks)
+        out.update({
+            "body_frequency_hz": self.body_mode.frequency_hz,
+            "body_frequency_hz_stderr": self.body_mode.frequency_hz_stderr,
+            "body_damping_ratio": self.body_mode.damping_ratio,
+            "body_damping_ratio_stderr": self.body_mode.damping_ratio_stderr,
+            "peak_spacing_frequency_hz": self.body_peak_spacing.frequency_hz,
+            "peak_spacing_damping_ratio": self.body_peak_spacing.damping_ratio,
+            "wheel_hop_frequency_hz": self.wheel_hop_mode.frequency_hz,
+            "wheel_hop_frequency_hz_stderr": self.wheel_hop_mode.frequency_hz_stderr,
+            "wheel_hop_damping_ratio": self.wheel_hop_mode.damping_ratio,
+            "wheel_hop_damping_ratio_stderr": self.wheel_hop_mode.damping_ratio_stderr,
+            "wheel_hop_spectral_peak_hz": self.wheel_hop_spectral_peak_hz,
+            "wheel_hop_bandwidth_hz": self.wheel_hop_bandwidth_hz,
+        })
+        return {k: float(x) for k, x in out.items()}
+
+
+@dataclass(frozen=True)
+class RunAnalysis:
+    """One run: its speed and each axle's :class:`AxleRun`.
+
+    Attributes
+    ----------
+    source : str or None
+        File name.
+    speed : float
+        Forward speed [m/s].
+    speed_source : str
+        ``"pulses"`` or ``"given"``.
+    axles : dict of str to AxleRun
+        ``"front"`` and/or ``"rear"``.
+    """
+
+    source: str | None
+    speed: float
+    speed_source: str
+    axles: dict[str, AxleRun]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The run as JSON-ready values (SI)."""
+        out: dict[str, Any] = {"file": self.source, "speed": self.speed,
+                               "speed_source": self.speed_source}
+        for name, axle in self.axles.items():
+            out[name] = axle.summary()
+        return out
+
+
+def analyse_run(
+    record: ride.RideRecord,
+    bump: Profile,
+    *,
+    speed: float | None = None,
+    pulses_per_metre: float | None = None,
+    cutoff_hz: float = 50.0,
+    body_frequency_guess_hz: float | None = None,
+) -> RunAnalysis:
+    """Analyse one run over ``bump``: speed, peaks and modal estimates per axle.
+
+    Parameters
+    ----------
+    record : RideRecord
+        Accelerations [m/s^2] and, optionally, the pulse channel.
+    bump : VersedSineBump, TrapezoidBump or SampledProfile
+        The bump's profile [m]; its length sets the passage's duration.
+    speed : float, optional
+        Forward speed [m/s]; otherwise from the pulses and ``pulses_per_metre``.
+    pulses_per_metre : float, optional
+        Calibration of the pulse channel [1/m] (the reference's was 55).
+    cutoff_hz : float
+        Cut-off of the zero-phase Butterworth low-pass [Hz].
+    body_frequency_guess_hz : float, optional
+        Start value for the body-mode fit [Hz]; default from the spectrum.
+
+    Returns
+    -------
+    RunAnalysis
+
+    Raises
+    ------
+    ParameterError
+        Neither a speed nor a calibrated pulse channel, both given, or a record the
+        steps cannot analyse (named).
+    """
+    name = record.source or "record"
+    if speed is not None and pulses_per_metre is not None:
+        raise ParameterError("give either `speed` or `pulses_per_metre`, not both")
+    if speed is not None:
+        speed = v.positive_scalar("speed", speed)
+        source = "given"
+    elif pulses_per_metre is not None:
+        if record.pulses is None:
+            raise ParameterError(f"{name}: no `pulses` column, so `pulses_per_metre` cannot "
+                                 "give the speed; give the speed instead")
+        speed = record.speed(pulses_per_metre)
+        source = "pulses"
+    else:
+        raise ParameterError(f"{name}: give the speed [m/s] or the pulse calibration "
+                             "`pulses_per_metre`")
+    duration = float(bump.duration(speed))
+    filt = record.filtered(cutoff_hz)
+    t = filt.time
+    axles = {}
+    for axle in filt.axles:
+        body, wheel = filt.body(axle), filt.axle(axle)
+        arrival = ride.detect_passage(t, wheel)
+        quiet = t < arrival - 0.02
+        if np.count_nonzero(quiet) >= 10:
+            body = body - body[quiet].mean()
+            wheel = wheel - wheel[quiet].mean()
+        peaks = ride.extract_peaks(t, body, wheel, arrival, duration)
+        end = arrival + duration
+        try:
+            hop_mode, hop_peak, band = _wheel_hop(t, wheel, end, cutoff_hz, filt.sample_rate)
+            free = end + HOP_PERIODS / hop_mode.frequency_hz  # the wheel hop has died away
+            stop = min(free + FREE_TIME, t[-1])
+            mode = _inflated(ride.fit_damped_sinusoid(t, body, start=free, stop=stop,
+                                                      guess_hz=body_frequency_guess_hz),
+                             cutoff_hz, filt.sample_rate)
+            spacing = _inflated(ride.peak_spacing(t, body, start=free, stop=stop),
+                                cutoff_hz, filt.sample_rate)
+            f_body = mode.frequency_hz
+        except ParameterError as exc:
+            raise ParameterError(f"{name}, {axle} axle: {exc}") from None
+        stop = min(end + FREE_PERIODS / f_body, t[-1])
+        win = (t >= arrival - LEAD) & (t <= stop)
+        axles[axle] = AxleRun(peaks, mode, spacing, hop_mode, hop_peak, band,
+                              t[win], body[win], wheel[win])
+    return RunAnalysis(record.source, float(speed), source, axles)
+
+
+def _inflated(est: Any, cutoff_hz: float, sample_rate: float) -> Any:
+    """``est`` with standard errors scaled for noise low-passed at ``cutoff_hz``.
+
+    Least squares takes residuals as independent; after a low-pass at ``fc`` they are
+    correlated over about ``fs / (1.8 fc)`` samples, so the standard errors grow by the
+    square root of that (a Monte Carlo on filtered white noise gives 2.8-3.9 at
+    ``fs / fc = 20``, against 3.3).
+    """
+    k = NOISE_CORRELATION(cutoff_hz, sample_rate) ** 0.5
+    return dataclasses.replace(est, frequency_hz_stderr=k * est.frequency_hz_stderr,
+                               damping_ratio_stderr=k * est.damping_ratio_stderr)
+
+
+def NOISE_CORRELATION(cutoff_hz: float, sample_rate: float) -> float:  # noqa: N802
+    """Samples over which noise low-passed at ``cutoff_hz`` stays correlated, >= 1."""
+    return max(1.0, sample_rate / (1.8 * min(cutoff_hz, 0.5 * sample_rate)))
+
+
+def _wheel_hop(t: np.ndarray, wheel: np.ndarray, end: float, cutoff_hz: float,
+               sample_rate: float) -> tuple[Any, float, float]:
+    """Wheel-hop mode, spectral peak and bandwidth from the axle's free response."""
+    stop = min(end + HOP_WINDOW, t[-1])
+    fmax = min(0.45 * sample_rate, cutoff_hz)
+    peak, band, _ = ride.spectral_peak(t, wheel, start=end, stop=stop, fmin=WHEEL_HOP_MIN_HZ,
+                                       fmax=fmax, window="rectangular")
+    try:
+        fit = ride.fit_damped_sinusoid(t, wheel, start=end, stop=stop, n_modes=2)
+    except ParameterError:
+        fit = ride.fit_damped_sinusoid(t, wheel, start=end, stop=stop, n_modes=1,
+                                       guess_hz=peak)
+    modes = [m for m in (fit, fit.other) if m is not None
+             and WHEEL_HOP_MIN_HZ <= m.frequency_hz <= fmax]
+    if not modes:
+        raise ParameterError(
+            f"no wheel-hop mode between {WHEEL_HOP_MIN_HZ:g} and {fmax:g} Hz in the axle's "
+            f"free response after {end:g} s")
+    hop = max(modes, key=lambda m: abs(m.amplitude))
+    return _inflated(dataclasses.replace(hop, other=None), cutoff_hz, sample_rate), peak, band
+
+
+# --- the model -----------------------------------------------------------------------
+
+
+def _car(params: np.ndarray, model: str) -> QuarterCar | SDOF:
+    """Model from fit parameters: (fn1, zeta, fh, mass_ratio) or (fn, zeta)."""
+    if model == "sdof":
+        return SDOF.from_modal(fn=params[0], zeta=params[1])
+    return QuarterCar.from_frequencies(body_frequency=params[0], zeta=params[1],
+                                       wheel_hop_frequency=params[2], mass_ratio=params[3])
+
+
+_NAMES = {
+    "quarter-car": ("body_frequency_hz", "damping_ratio", "wheel_hop_frequency_hz",
+                    "mass_ratio"),
+    "sdof": ("body_frequency_hz", "damping_ratio"),
+}
+_OUTPUTS = {"quarter-car": ("xs_ddot", "xu_ddot"), "sdof": ("x_ddot",)}
+
+
+def _to_internal(p: np.ndarray, model: str) -> np.ndarray:
+    """Unconstrained coordinates: logs, and the wheel hop as log of its margin."""
+    q = np.log(np.asarray(p, float))
+    if model == "quarter-car":
+        # fh**2 mass_ratio > 4 fn1**2: fit log(fh sqrt(mr) / (2 fn1) - 1)
+        margin = p[2] * math.sqrt(p[3]) / (2.0 * p[0]) - 1.0
+        q[2] = math.log(max(margin, 1e-6))
+    return q
+
+
+def _to_params(q: np.ndarray, model: str) -> np.ndarray:
+    p = np.exp(q)
+    if model == "quarter-car":
+        p[2] = 2.0 * p[0] * (1.0 + math.exp(q[2])) / math.sqrt(p[3])
+    return p
+
+
+def model_peaks(params: Sequence[float], bump: Profile, speeds: Sequence[float],
+                model: str = "quarter-car") -> np.ndarray:
+    """Exact peak accelerations of the model at each speed.
+
+    Parameters
+    ----------
+    params : sequence of float
+        Quarter car: ``(body_frequency_hz, damping_ratio, wheel_hop_frequency_hz,
+        mass_ratio)``; SDOF: ``(body_frequency_hz, damping_ratio)``.
+    bump : profile
+        The bump [m].
+    speeds : sequence of float
+        Speeds [m/s].
+    model : str
+        ``"quarter-car"`` or ``"sdof"``.
+
+    Returns
+    -------
+    ndarray, shape (len(speeds), n_outputs)
+        ``max |a|`` of the body (and the axle) [m/s^2].
+    """
+    car = _car(np.asarray(params, float), model)
+    outs = _OUTPUTS[model]
+    res = np.empty((len(speeds), len(outs)))
+    for i, s in enumerate(speeds):
+        r = road_response(car, bump, s)
+        res[i] = [r.extremes(o).peak for o in outs]
+    return res
+
+
+@dataclass(frozen=True)
+class ParameterFit:
+    """One pass of the fit: parameters, standard errors and the residual.
+
+    Attributes
+    ----------
+    method : str
+        ``"peaks, damping ratio only"``, ``"peaks"`` or ``"histories"``.
+    values, stderr : dict of str to float
+        Parameters and their standard errors (``nan`` for one held fixed).
+    rms_residual : float
+        Root mean square of the residuals (relative for peaks, m/s^2 for histories).
+    offsets : ndarray
+        History fit only: each run's time offset [s] against the detected arrival.
+    """
+
+    method: str
+    values: dict[str, float]
+    stderr: dict[str, float]
+    rms_residual: float
+    offsets: np.ndarray | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """Values, ``<name>_stderr`` and the residual, JSON-ready."""
+        out: dict[str, Any] = {"method": self.method}
+        for k, val in self.values.items():
+            out[k] = float(val)
+            se = self.stderr.get(k, float("nan"))
+            out[k + "_stderr"] = None if not math.isfinite(se) else float(se)
+        out["rms_residual"] = float(self.rms_residual)
+        return out
+
+
+def _covariance(jac: np.ndarray, resid: np.ndarray, n_params: int, inflation: float = 1.0):
+    dof = max(resid.size - n_params, 1)
+    s2 = float(resid @ resid) / dof * inflation
+    jtj = jac.T @ jac
+    try:
+        return np.linalg.inv(jtj) * s2
+    except np.linalg.LinAlgError:
+        return np.full(jtj.shape, np.nan)
+
+
+def _stderr_params(q: np.ndarray, cov_q: np.ndarray, model: str) -> np.ndarray:
+    """Standard errors of the parameters from those of the internal coordinates."""
+    n = q.size
+    jac = np.empty((n, n))
+    base = _to_params(q, model)
+    for i in range(n):
+        dq = np.zeros(n)
+        step = 1e-6 * max(1.0, abs(q[i]))
+        dq[i] = step
+        jac[:, i] = (_to_params(q + dq, model) - _to_params(q - dq, model)) / (2 * step)
+    cov = jac @ cov_q @ jac.T
+    del base
+    return np.sqrt(np.clip(np.diag(cov), 0.0, None))
+
+
+def _fit_peaks(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
+               start: np.ndarray, free: Sequence[int]) -> tuple[np.ndarray, ParameterFit]:
+    from scipy.optimize import least_squares
+
+    speeds = [s for s, _ in runs]
+    keys = ("peak_body_acceleration", "peak_axle_acceleration")[:len(_OUTPUTS[model])]
+    meas = np.array([[a.peaks[k] for k in keys] for _, a in runs])
+    q0 = _to_internal(start, model)
+    free = list(free)
+
+    def resid(qf: np.ndarray) -> np.ndarray:
+        q = q0.copy()
+        q[free] = qf
+        try:
+            pk = model_peaks(_to_params(q, model), bump, speeds, model)
+        except (ParameterError, SimulationError):
+            return np.full(meas.size, 1e3)
+        return (pk / meas - 1.0).ravel()
+
+    sol = least_squares(resid, q0[free], method="trf", x_scale=1.0, diff_step=1e-7,
+                        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)
+    q = q0.copy()
+    q[free] = sol.x
+    cov_f = _covariance(sol.jac, sol.fun, len(free))
+    cov = np.zeros((q.size, q.size))
+    cov[np.ix_(free, free)] = cov_f
+    se = _stderr_params(q, cov, model)
+    names = _NAMES[model]
+    p = _to_params(q, model)
+    fixed = [i for i in range(q.size) if i not in free]
+    se[fixed] = np.nan
+    method = "peaks, damping ratio only" if free == [1] else "peaks"
+    rms = float(np.sqrt(np.mean(sol.fun**2)))
+    return p, ParameterFit(method, dict(zip(names, p, strict=True)),
+                           dict(zip(names, se, strict=True)), rms)
+
+
+def _match_modes(f_body: float, f_hop: float, zeta: float, mass_ratio: float
+                 ) -> tuple[float, float]:
+    """Parameters ``(fn1, fh)`` whose quarter car has exact modes at ``f_body`` and ``f_hop``.
+
+    The bounce and wheel-hop estimates (eq. 3.19, 3.21) are not the modes of the coupled,
+    damped car; this inverts :meth:`QuarterCar.modes` by Newton's method (least squares
+    on the logarithms), from the estimates equal to the modes.
+    """
+    from scipy.optimize import least_squares
+
+    target = np.log([f_body, f_hop])
+
+    def resid(x: np.ndarray) -> np.ndarray:
+        try:
+            car = QuarterCar.from_frequencies(body_frequency=math.exp(x[0]), zeta=zeta,
+                                              wheel_hop_frequency=math.exp(x[1]),
+                                              mass_ratio=mass_ratio)
+        except ParameterError:
+            return np.array([1e3, 1e3])
+        m = car.modes()
+        return np.log([m["bounce"]["fn"], m["wheel_hop"]["fn"]]) - target
+
+    sol = least_squares(resid, target, xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    if np.abs(sol.fun).max() > 1e-9:
+        raise SimulationError(
+            f"no quarter car with mass_ratio={mass_ratio:g} and zeta={zeta:g} has modes at "
+            f"{f_body:g} and {f_hop:g} Hz")
+    return math.exp(sol.x[0]), math.exp(sol.x[1])
+
+
+def _fit_damping_first(runs: list[tuple[float, AxleRun]], bump: Profile,
+                       modal: dict[str, float], mass_ratio: float
+                       ) -> tuple[np.ndarray, ParameterFit]:
+    """The reference's way: frequencies from the measured modes, the damping ratio on peaks.
+
+    For each trial ``zeta`` the bounce and wheel-hop parameters are those whose exact
+    modes are the measured ones (:func:`_match_modes`); ``mass_ratio`` is held.
+    """
+    from scipy.optimize import minimize_scalar
+
+    speeds = [s for s, _ in runs]
+    keys = ("peak_body_acceleration", "peak_axle_acceleration")
+    meas = np.array([[a.peaks[k] for k in keys] for _, a in runs])
+    fb, fh = modal["body_frequency_hz"], modal["wheel_hop_frequency_hz"]
+
+    def params(zeta: float) -> np.ndarray:
+        f1, f_hop = _match_modes(fb, fh, zeta, mass_ratio)
+        return np.array([f1, zeta, f_hop, mass_ratio])
+
+    def resid(zeta: float) -> np.ndarray:
+        try:
+            return (model_peaks(params(zeta), bump, speeds) / meas - 1.0).ravel()
+        except (ParameterError, SimulationError):
+            return np.full(meas.size, 1e3)
+
+    sol = minimize_scalar(lambda z: float(resid(z) @ resid(z)), bounds=(0.02, 1.5),
+                          method="bounded", options={"xatol": 1e-7})
+    zeta = float(sol.x)
+    r0 = resid(zeta)
+    h = 1e-5
+    jac = (resid(zeta + h) - resid(zeta - h)) / (2 * h)
+    cov = _covariance(jac[:, None], r0, 1)
+    p = params(zeta)
+    names = _NAMES["quarter-car"]
+    se = np.full(p.size, np.nan)
+    se[1] = math.sqrt(max(float(cov[0, 0]), 0.0))
+    rms = float(np.sqrt(np.mean(r0**2)))
+    return p, ParameterFit("peaks, damping ratio only (frequencies from the modes)",
+                           dict(zip(names, p, strict=True)), dict(zip(names, se, strict=True)),
+                           rms)
+
+
+def _fit_histories(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
+                   start: np.ndarray, cutoff_hz: float, sample_rate: float,
+                   acquisition_filter_hz: float | None = None,
+                   ) -> tuple[np.ndarray, ParameterFit]:
+    from scipy.optimize import least_squares
+    from scipy.signal import butter, sosfilt
+    from scipy.sparse import lil_matrix
+
+    acq = (None if acquisition_filter_hz is None else
+           butter(4, acquisition_filter_hz, fs=sample_rate, output="sos"))
+
+    outs = _OUTPUTS[model]
+    n_par = len(_NAMES[model])
+    chans = [np.concatenate([a.body for _, a in runs])]
+    if model == "quarter-car":
+        chans.append(np.concatenate([a.axle for _, a in runs]))
+    weights = [1.0 / max(np.abs(c).max(), 1e-300) for c in chans]
+    sizes = [a.time.size for _, a in runs]
+    meas = np.concatenate([c * w for c, w in zip(chans, weights, strict=True)])
+    q0 = np.concatenate([_to_internal(start, model), np.zeros(len(runs))])
+
+    def resid(x: np.ndarray) -> np.ndarray:
+        q, offsets = x[:n_par], x[n_par:]
+        try:
+            car = _car(_to_params(q, model), model)
+        except ParameterError:
+            return np.full(meas.size, 1e3)
+        sims = [[] for _ in outs]
+        for (s, a), dt in zip(runs, offsets, strict=True):
+            r = road_response(car, bump, s)
+            hist = r.evaluate(a.time - a.arrival - dt)
+            for k, o in enumerate(outs):
+                h = hist[r.index(o)]
+                if acq is not None:  # the recorder's causal filter, from rest
+                    h = sosfilt(acq, h)
+                sims[k].append(ride.lowpass(h, sample_rate, cutoff_hz))
+        model_vals = np.concatenate([np.concatenate(sk) * w
+                                     for sk, w in zip(sims, weights, strict=True)])
+        return model_vals - meas
+
+    # sparsity: shared parameters touch every residual, an offset only its run's
+    n_res = meas.size
+    sparsity = lil_matrix((n_res, q0.size), dtype=int)
+    sparsity[:, :n_par] = 1
+    bounds = np.cumsum([0, *sizes])
+    for k in range(len(outs)):
+        base = k * bounds[-1]
+        for i in range(len(runs)):
+            sparsity[base + bounds[i]:base + bounds[i + 1], n_par + i] = 1
+    x_scale = np.concatenate([np.ones(n_par), np.full(len(runs), 1e-3)])
+    sol = least_squares(resid, q0, method="trf", jac_sparsity=sparsity, x_scale=x_scale,
+                        diff_step=1e-7, xtol=1e-8, ftol=1e-8, gtol=1e-10, max_nfev=200)
+    jac = sol.jac.toarray() if hasattr(sol.jac, "toarray") else sol.jac
+    cov = _covariance(jac, sol.fun, q0.size, NOISE_CORRELATION(cutoff_hz, sample_rate))
+    q = sol.x[:n_par]
+    se = _stderr_params(q, cov[:n_par, :n_par], model)
+    names = _NAMES[model]
+    p = _to_params(q, model)
+    scale = np.concatenate([np.full(bounds[-1], 1.0 / w) for w in weights])
+    rms = float(np.sqrt(np.mean((sol.fun * scale) ** 2)))
+    return p, ParameterFit("histories", dict(zip(names, p, strict=True)),
+                           dict(zip(names, se, strict=True)), rms, sol.x[n_par:].copy())
+
+
+@dataclass(frozen=True)
+class AxleFit:
+    """The fits of one axle over a set of runs.
+
+    Attributes
+    ----------
+    axle : str
+        ``"front"`` or ``"rear"``.
+    model : str
+        ``"quarter-car"`` or ``"sdof"``.
+    modal : dict
+        Body mode and wheel hop from the runs' modal estimates: weighted means and
+        their standard errors (``body_frequency_hz``, ``body_damping_ratio``, the peak
+        spacing's, ``wheel_hop_frequency_hz``).
+    damping_first, peaks, histories : ParameterFit
+        The three passes; :attr:`histories` is the result.
+    speeds : ndarray
+        Run speeds [m/s].
+    measured_peaks, fitted_peaks : ndarray, shape (runs, outputs)
+        ``max |a|`` of the body (and the axle) [m/s^2], measured and from the final
+        model.
+    """
+
+    axle: str
+    model: str
+    modal: dict[str, float]
+    damping_first: ParameterFit
+    peaks: ParameterFit
+    histories: ParameterFit
+    speeds: np.ndarray
+    measured_peaks: np.ndarray
+    fitted_peaks: np.ndarray
+
+    @property
+    def values(self) -> dict[str, float]:
+        """The final (history-fit) parameters."""
+        return self.histories.values
+
+    @property
+    def system(self) -> QuarterCar | SDOF:
+        """The fitted model, with unit sprung mass (accelerations do not depend on it)."""
+        return _car(np.array(list(self.values.values())), self.model)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: the final parameters with standard errors, and each pass."""
+        out = self.histories.to_dict()
+        out.pop("method")
+        out["model"] = self.model
+        if self.model == "sdof":
+            out["wheel_hop_frequency_hz"] = self.modal["wheel_hop_frequency_hz"]
+            out["wheel_hop_frequency_hz_stderr"] = self.modal["wheel_hop_frequency_hz_stderr"]
+            out["wheel_hop_source"] = "spectrum"
+        else:
+            car = self.system
+            out["stiffness_ratio"] = car.stiffness_ratio
+            modes = car.modes()
+            out["model_modes"] = {
+                "body_frequency_hz": modes["bounce"]["fn"],
+                "body_damping_ratio": modes["bounce"]["zeta"],
+                "wheel_hop_frequency_hz": modes["wheel_hop"]["fn"],
+                "wheel_hop_damping_ratio": modes["wheel_hop"]["zeta"],
+            }
+        out["passes"] = [self.damping_first.to_dict(), self.peaks.to_dict(),
+                         self.histories.to_dict()]
+        out["modal"] = dict(self.modal)
+        err = self.fitted_peaks / self.measured_peaks - 1.0
+        out["peak_relative_error"] = {"max": float(np.abs(err).max()),
+                                      "rms": float(np.sqrt(np.mean(err**2)))}
+        return out
+
+
+def _weighted(values: np.ndarray, stderr: np.ndarray) -> tuple[float, float]:
+    """Inverse-variance mean and the larger of its formal and scatter standard errors."""
+    ok = np.isfinite(values) & np.isfinite(stderr) & (stderr > 0)
+    if not np.any(ok):
+        vals = values[np.isfinite(values)]
+        if vals.size == 0:
+            return float("nan"), float("nan")
+        se = float(vals.std(ddof=1) / math.sqrt(vals.size)) if vals.size > 1 else float("nan")
+        return float(vals.mean()), se
+    x, s = values[ok], stderr[ok]
+    w = 1.0 / s**2
+    mean = float((w * x).sum() / w.sum())
+    formal = float(1.0 / math.sqrt(w.sum()))
+    if x.size > 1:
+        scatter = float(math.sqrt((w * (x - mean) ** 2).sum() / w.sum() / (x.size - 1)))
+        return mean, max(formal, scatter)
+    return mean, formal
+
+
+def _modal_summary(runs: list[tuple[float, AxleRun]]) -> dict[str, float]:
+    def arr(f):
+        return np.array([f(a) for _, a in runs], float)
+
+    out = {}
+    for key, val, se in (
+        ("body_frequency_hz", lambda a: a.body_mode.frequency_hz,
+         lambda a: a.body_mode.frequency_hz_stderr),
+        ("body_damping_ratio", lambda a: a.body_mode.damping_ratio,
+         lambda a: a.body_mode.damping_ratio_stderr),
+        ("peak_spacing_frequency_hz", lambda a: a.body_peak_spacing.frequency_hz,
+         lambda a: a.body_peak_spacing.frequency_hz_stderr),
+        ("peak_spacing_damping_ratio", lambda a: a.body_peak_spacing.damping_ratio,
+         lambda a: a.body_peak_spacing.damping_ratio_stderr),
+    ):
+        m, s = _weighted(arr(val), arr(se))
+        out[key], out[key + "_stderr"] = m, s
+    for key, val, se in (
+        ("wheel_hop_frequency_hz", lambda a: a.wheel_hop_mode.frequency_hz,
+         lambda a: a.wheel_hop_mode.frequency_hz_stderr),
+        ("wheel_hop_damping_ratio", lambda a: a.wheel_hop_mode.damping_ratio,
+         lambda a: a.wheel_hop_mode.damping_ratio_stderr),
+    ):
+        m, s = _weighted(arr(val), arr(se))
+        out[key], out[key + "_stderr"] = m, s
+    peak = arr(lambda a: a.wheel_hop_spectral_peak_hz)
+    out["wheel_hop_spectral_peak_hz"] = float(peak.mean())
+    out["wheel_hop_spectral_peak_hz_stderr"] = (float(peak.std(ddof=1) / math.sqrt(peak.size))
+                                                if peak.size > 1 else float("nan"))
+    return out
+
+
+@dataclass(frozen=True)
+class RideFit:
+    """Fits of every axle over a set of runs; :meth:`to_dict` is the CLI's JSON."""
+
+    runs: list[RunAnalysis]
+    bump: Profile
+    cutoff_hz: float
+    axles: dict[str, AxleFit]
+    acquisition_filter_hz: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"runs": [...], "fit": {"front": {...}, "rear": {...}}, ...}`` in SI units."""
+        return _json_ready({
+            "runs": [r.to_dict() for r in self.runs],
+            "fit": {k: a.to_dict() for k, a in self.axles.items()},
+            "bump": str(self.bump),
+            "cutoff_hz": self.cutoff_hz,
+            "acquisition_filter_hz": self.acquisition_filter_hz,
+            "units": {"speed": "m/s", "acceleration": "m/s^2", "time": "s",
+                      "frequency": "Hz"},
+        })
+
+
+def _json_ready(obj: Any) -> Any:
+    """Floats as floats, non-finite ones as ``None``, arrays as lists, recursively."""
+    if isinstance(obj, dict):
+        return {k: _json_ready(x) for k, x in obj.items()}
+    if isinstance(obj, list | tuple | np.ndarray):
+        return [_json_ready(x) for x in obj]
+    if isinstance(obj, float | np.floating):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def fit_ride(
+    runs: Sequence[RunAnalysis],
+    bump: Profile,
+    *,
+    model: str = "quarter-car",
+    cutoff_hz: float = 50.0,
+    sample_rate: float | None = None,
+    mass_ratio_guess: float = 0.1,
+    acquisition_filter_hz: float | None = None,
+) -> RideFit:
+    """Fit the model to a set of runs, axle by axle.
+
+    Parameters
+    ----------
+    runs : sequence of RunAnalysis
+        From :func:`analyse_run`, at two or more speeds.
+    bump : profile
+        The bump [m].
+    model : str
+        ``"quarter-car"`` (default) or ``"sdof"``.
+    cutoff_hz : float
+        The low-pass the runs were analysed with [Hz]; the model's histories get the same.
+    sample_rate : float, optional
+        [Hz]; default from the runs' sample times.
+    mass_ratio_guess : float
+        Start value of ``mu / ms`` [-].
+    acquisition_filter_hz : float, optional
+        Cut-off [Hz] of the recorder's own (causal, 4th-order Butterworth) anti-aliasing
+        filter, if known: the history fit then passes the model through it too, so that
+        its phase lag and attenuation are not mistaken for the car's. Default: none.
+
+    Returns
+    -------
+    RideFit
+    """
+    if model not in MODELS:
+        raise ParameterError(f"`model`: must be one of {', '.join(MODELS)}, got {model!r}")
+    runs = list(runs)
+    if len(runs) < 2:
+        raise ParameterError(f"`runs`: a fit needs runs at two or more speeds, got {len(runs)}")
+    cutoff_hz = v.positive_scalar("cutoff_hz", cutoff_hz)
+    v.positive_scalar("mass_ratio_guess", mass_ratio_guess)
+    if acquisition_filter_hz is not None:
+        acquisition_filter_hz = v.positive_scalar("acquisition_filter_hz",
+                                                  acquisition_filter_hz)
+    fits = {}
+    for axle in ride.AXLES:
+        have = [(r.speed, r.axles[axle]) for r in runs if axle in r.axles]
+        if not have:
+            continue
+        if len(have) < 2:
+            raise ParameterError(f"`runs`: the {axle} axle is in only one run; a fit needs two")
+        fs = sample_rate or 1.0 / float(np.median(np.diff(have[0][1].time)))
+        modal = _modal_summary(have)
+        f_body, z_body = modal["body_frequency_hz"], modal["body_damping_ratio"]
+        if model == "sdof":
+            start = np.array([f_body, z_body])
+        else:
+            f_hop = modal["wheel_hop_frequency_hz"]
+            mr = mass_ratio_guess
+            f_hop = max(f_hop, 2.2 * f_body / math.sqrt(mr))
+            start = np.array([f_body, z_body, f_hop, mr])
+        if model == "sdof":
+            _, first = _fit_peaks(have, bump, model, start, free=[1])
+        else:
+            _, first = _fit_damping_first(have, bump, modal, mass_ratio_guess)
+        p1 = np.array(list(first.values.values()))
+        p2, peaks = _fit_peaks(have, bump, model, p1, free=list(range(p1.size)))
+        p3, hist = _fit_histories(have, bump, model, p2, cutoff_hz, fs, acquisition_filter_hz)
+        speeds = np.array([s for s, _ in have])
+        keys = ("peak_body_acceleration", "peak_axle_acceleration")[:len(_OUTPUTS[model])]
+        meas = np.array([[a.peaks[k] for k in keys] for _, a in have])
+        fitted = model_peaks(p3, bump, speeds, model)
+        fits[axle] = AxleFit(axle, model, modal, first, peaks, hist, speeds, meas, fitted)
+    return RideFit(runs, bump, cutoff_hz, fits, acquisition_filter_hz)
