@@ -206,7 +206,8 @@ def analyse_run(
     axles = {}
     for axle in filt.axles:
         body, wheel = filt.body(axle), filt.axle(axle)
-        arrival = ride.detect_passage(t, wheel)
+        # on the unfiltered channel: a zero-phase filter spreads the onset backwards
+        arrival = ride.detect_passage(t, record.axle(axle))
         quiet = t < arrival - 0.02
         if np.count_nonzero(quiet) >= 10:
             body = body - body[quiet].mean()
@@ -505,16 +506,64 @@ def _fit_damping_first(runs: list[tuple[float, AxleRun]], bump: Profile,
                            rms)
 
 
+def model_history(system: QuarterCar | SDOF, bump: Profile, speed: float, time: np.ndarray,
+                  arrival: float, *, cutoff_hz: float, sample_rate: float,
+                  acquisition_filter_hz: float | None = None) -> list[np.ndarray]:
+    """The model's accelerations at a record's sample times, filtered like the record.
+
+    Parameters
+    ----------
+    system : QuarterCar or SDOF
+        The model.
+    bump : profile
+        The bump [m].
+    speed : float
+        [m/s].
+    time : ndarray
+        Sample times [s], evenly spaced, starting before ``arrival``.
+    arrival : float
+        Time [s] the wheel meets the bump.
+    cutoff_hz : float
+        The zero-phase low-pass of the analysis [Hz].
+    sample_rate : float
+        [Hz].
+    acquisition_filter_hz : float, optional
+        The recorder's causal 4th-order Butterworth [Hz], applied first, from rest.
+
+    Returns
+    -------
+    list of ndarray
+        Body (and axle, for the quarter car) acceleration [m/s^2].
+    """
+    from scipy.signal import butter, sosfilt
+
+    model = "sdof" if isinstance(system, SDOF) else "quarter-car"
+    r = road_response(system, bump, speed)
+    t = np.asarray(time, float) - arrival
+    if model == "sdof":
+        # the SDOF's acceleration jumps at the profile's corners (the damper passes y'
+        # on): each sample is its exact mean over the sample interval, a velocity
+        # difference, so that the samples move smoothly with the arrival time
+        half = 0.5 / sample_rate
+        j = r.index("x_dot")
+        accel = [(r.evaluate(t + half)[j] - r.evaluate(t - half)[j]) * sample_rate]
+    else:
+        hist = r.evaluate(t)
+        accel = [hist[r.index(o)] for o in _OUTPUTS[model]]
+    out = []
+    for h in accel:
+        if acquisition_filter_hz is not None:
+            h = sosfilt(butter(4, acquisition_filter_hz, fs=sample_rate, output="sos"), h)
+        out.append(ride.lowpass(h, sample_rate, cutoff_hz))
+    return out
+
+
 def _fit_histories(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
                    start: np.ndarray, cutoff_hz: float, sample_rate: float,
                    acquisition_filter_hz: float | None = None,
                    ) -> tuple[np.ndarray, ParameterFit]:
     from scipy.optimize import least_squares
-    from scipy.signal import butter, sosfilt
     from scipy.sparse import lil_matrix
-
-    acq = (None if acquisition_filter_hz is None else
-           butter(4, acquisition_filter_hz, fs=sample_rate, output="sos"))
 
     outs = _OUTPUTS[model]
     n_par = len(_NAMES[model])
@@ -534,13 +583,11 @@ def _fit_histories(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
             return np.full(meas.size, 1e3)
         sims = [[] for _ in outs]
         for (s, a), dt in zip(runs, offsets, strict=True):
-            r = road_response(car, bump, s)
-            hist = r.evaluate(a.time - a.arrival - dt)
-            for k, o in enumerate(outs):
-                h = hist[r.index(o)]
-                if acq is not None:  # the recorder's causal filter, from rest
-                    h = sosfilt(acq, h)
-                sims[k].append(ride.lowpass(h, sample_rate, cutoff_hz))
+            hist = model_history(car, bump, s, a.time, a.arrival + dt, cutoff_hz=cutoff_hz,
+                                 sample_rate=sample_rate,
+                                 acquisition_filter_hz=acquisition_filter_hz)
+            for k, h in enumerate(hist):
+                sims[k].append(h)
         model_vals = np.concatenate([np.concatenate(sk) * w
                                      for sk, w in zip(sims, weights, strict=True)])
         return model_vals - meas
@@ -601,6 +648,125 @@ class AxleFit:
     speeds: np.ndarray
     measured_peaks: np.ndarray
     fitted_peaks: np.ndarray
+    runs: list[AxleRun] = field(repr=False, default_factory=list)
+    bump: Any = None
+    cutoff_hz: float = 50.0
+    sample_rate: float = 1000.0
+    acquisition_filter_hz: float | None = None
+
+    @property
+    def ratios(self) -> np.ndarray:
+        """Frequency ratio ``r = w / wn1`` of each run, ``w = 2 pi v / L`` (fitted ``wn1``)."""
+        return self.speeds / self.bump.length / self.values["body_frequency_hz"]
+
+    def valid_ratio_range(self, tolerance: float = 0.05) -> tuple[float, float] | None:
+        """Widest span of run ratios whose every peak is within ``tolerance`` of the model.
+
+        Compares the measured body (and axle) peaks with the fitted model's exact peaks;
+        ``None`` if no run qualifies.
+        """
+        err = np.abs(self.fitted_peaks / self.measured_peaks - 1.0).max(axis=1)
+        ok = err <= tolerance
+        order = np.argsort(self.ratios)
+        r, ok = self.ratios[order], ok[order]
+        best, start = None, None
+        for i, good in enumerate([*ok, False]):
+            if good and start is None:
+                start = i
+            elif not good and start is not None:
+                if best is None or i - start > best[1] - best[0]:
+                    best = (start, i)
+                start = None
+        if best is None:
+            return None
+        return float(r[best[0]]), float(r[best[1] - 1])
+
+    def history(self, i: int) -> dict[str, np.ndarray]:
+        """Run ``i``: time [s] from the fitted arrival, measured and model accelerations."""
+        a = self.runs[i]
+        dt = float(self.histories.offsets[i])
+        model = model_history(self.system, self.bump, float(self.speeds[i]), a.time,
+                              a.arrival + dt, cutoff_hz=self.cutoff_hz,
+                              sample_rate=self.sample_rate,
+                              acquisition_filter_hz=self.acquisition_filter_hz)
+        out = {"time": a.time - a.arrival - dt, "body": a.body, "model_body": model[0]}
+        if self.model == "quarter-car":
+            out.update(axle=a.axle, model_axle=model[1])
+        return out
+
+    def plot_histories(self, runs: Sequence[int] | None = None, axes: Any = None) -> Any:
+        """Measured against fitted accelerations of some runs (figure 3.19).
+
+        Parameters
+        ----------
+        runs : sequence of int, optional
+            Run indices; default the slowest, a middle and the fastest.
+        axes : array of matplotlib Axes, optional
+            One row per run, a column each for the body and the axle.
+
+        Returns
+        -------
+        ndarray of Axes
+        """
+        import matplotlib.pyplot as plt
+
+        if runs is None:
+            n = len(self.runs)
+            runs = sorted({0, n // 2, n - 1})
+        cols = 2 if self.model == "quarter-car" else 1
+        if axes is None:
+            _, axes = plt.subplots(len(runs), cols, figsize=(5.2 * cols, 2.3 * len(runs)),
+                                   squeeze=False, layout="constrained")
+        axes = np.asarray(axes).reshape(len(runs), cols)
+        for row, i in zip(axes, runs, strict=True):
+            h = self.history(i)
+            kmh = 3.6 * float(self.speeds[i])
+            parts = [("body", "body")] + ([("axle", "axle")] if cols == 2 else [])
+            for ax, (key, label) in zip(row, parts, strict=True):
+                ax.plot(h["time"], h[key], color="0.55", lw=0.9, label="measured (filtered)")
+                ax.plot(h["time"], h["model_" + key], "C3--", lw=1.0, label="fitted model")
+                ax.axvspan(0.0, float(self.bump.duration(self.speeds[i])), color="C0",
+                           alpha=0.08)
+                ax.set_title(f"{self.axle} {label}, {kmh:.1f} km/h", fontsize=9)
+                ax.set_ylabel("acceleration [m/s$^2$]")
+                ax.grid(alpha=0.3)
+            row[0].legend(fontsize=7)
+        for ax in axes[-1]:
+            ax.set_xlabel("time from the bump [s]")
+        return axes
+
+    def plot_peaks(self, ax: Any = None, speeds: np.ndarray | None = None) -> Any:
+        """Normalised peak accelerations against frequency ratio, measured and model (fig 3.20).
+
+        Accelerations are over ``wn1**2 h`` and ``r = w / wn1`` with the fitted ``wn1``; the
+        model's exact peaks are drawn over a dense range of speeds.
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
+        w1 = 2 * math.pi * self.values["body_frequency_hz"]
+        scale = w1**2 * self.bump.height
+        if speeds is None:
+            speeds = np.geomspace(0.6 * self.speeds.min(), 1.4 * self.speeds.max(), 60)
+        pk = model_peaks(list(self.values.values()), self.bump, speeds, self.model)
+        r = speeds / self.bump.length / self.values["body_frequency_hz"]
+        labels = ["body", "axle"]
+        for k in range(pk.shape[1]):
+            ax.plot(r, pk[:, k] / scale, f"C{k}-", lw=1.2, label=f"model, {labels[k]}")
+            ax.plot(self.ratios, self.measured_peaks[:, k] / scale, f"C{k}o", ms=5,
+                    label=f"measured, {labels[k]}")
+        span = self.valid_ratio_range()
+        if span is not None:
+            ax.axvspan(*span, color="0.5", alpha=0.1, label="model within 5 %")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(r"frequency ratio $r = \omega / \omega_{n1}$")
+        ax.set_ylabel(r"peak acceleration / $\omega_{n1}^2 h$")
+        ax.set_title(f"{self.axle} axle", fontsize=10)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+        return ax
 
     @property
     def values(self) -> dict[str, float]:
@@ -637,6 +803,9 @@ class AxleFit:
         err = self.fitted_peaks / self.measured_peaks - 1.0
         out["peak_relative_error"] = {"max": float(np.abs(err).max()),
                                       "rms": float(np.sqrt(np.mean(err**2)))}
+        span = self.valid_ratio_range()
+        out["valid_ratio_range"] = None if span is None else list(span)
+        out["time_offsets"] = [float(x) for x in self.histories.offsets]
         return out
 
 
@@ -800,5 +969,6 @@ def fit_ride(
         keys = ("peak_body_acceleration", "peak_axle_acceleration")[:len(_OUTPUTS[model])]
         meas = np.array([[a.peaks[k] for k in keys] for _, a in have])
         fitted = model_peaks(p3, bump, speeds, model)
-        fits[axle] = AxleFit(axle, model, modal, first, peaks, hist, speeds, meas, fitted)
+        fits[axle] = AxleFit(axle, model, modal, first, peaks, hist, speeds, meas, fitted,
+                             [a for _, a in have], bump, cutoff_hz, fs, acquisition_filter_hz)
     return RideFit(runs, bump, cutoff_hz, fits, acquisition_filter_hz)

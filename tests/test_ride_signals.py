@@ -404,6 +404,17 @@ def test_detect_passage_within_a_few_ms(kind):
         assert np.all(np.abs(errors - late) <= 1.5 / FS)
 
 
+def test_detect_passage_finds_the_first_corner_not_the_largest():
+    """A slow pass: a burst at each corner of the hump, quiet between, the last largest."""
+    t = np.arange(3000) / FS
+    start = 1.0004
+    noise = np.random.default_rng(5).normal(0, 0.05, t.size)
+    a = (_burst(t - start, "abrupt") + 0.4 * _burst(t - start - 0.135, "abrupt")
+         - 1.6 * _burst(t - start - 0.27, "abrupt"))
+    found = detect_passage(t, a + noise)
+    assert -1 / FS < found - start <= 0
+
+
 def test_detect_passage_errors():
     t = np.arange(3000) / FS
     noise = np.random.default_rng(0).normal(0, 0.05, t.size)
