@@ -26,6 +26,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_sdof_spectrum.py
 	$(PY) benchmarks/bench_quarter_car.py
 	$(PY) benchmarks/bench_bistate.py
+	$(PY) benchmarks/bench_road.py
 
 emit: $(STAMP)
 	$(PY) -m symbolic.emit

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl import exact, report_bistate, report_rig, simulate
+from suspension_ctrl import exact, report_bistate, report_ride, report_rig, simulate
 from suspension_ctrl.spectra import shock_spectrum
 
 
@@ -784,6 +784,7 @@ SECTIONS: list[Callable[[Report], None]] = [
     report_rig.section_damper,
     report_bistate.section_bistate,
     report_bistate.section_limit,
+    report_ride.section_ride,
 ]
 
 

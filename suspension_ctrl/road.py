@@ -315,6 +315,38 @@ class PiecewiseLinearResponse(RoadResponse):
             t_end *= 1.5
         raise SimulationError("the response does not settle")
 
+    def _tail_search(self, j: int, scale: float) -> tuple[float, np.ndarray]:
+        """Length of the tail to search on the grid, and closed-form candidates beyond.
+
+        Once every mode but the slowest (a complex pair, say the body's) has settled
+        below 1e-14 of the output's scale, the output is ``q_inf + Re(A exp(lambda
+        tau))``: its next maximum and minimum are at ``arg(A lambda) + w tau = pi/2 +
+        m pi``, the first two after the others settled, and every later one is smaller.
+        """
+        full = self._tail_length(j, scale)
+        if not self._modal or full == 0.0:
+            return full, np.empty(0)
+        last = self.t_knots.size - 1
+        lam = self.lam
+        sigma = -lam.real
+        tol = _SETTLE * scale
+        coef = (self.c[j] @ self._vec) * self._z[last]
+        amp = np.abs(coef) * np.maximum(1.0, np.abs(lam))
+        big = amp > tol / amp.size
+        slowest = sigma[big].min()
+        slow = big & (sigma <= slowest * (1 + 1e-9))
+        if np.count_nonzero(slow) != 2 or not np.any(lam[slow].imag > 0):
+            return full, np.empty(0)  # not one oscillating pair: search the whole tail
+        fast = big & ~slow
+        t_fast = (float(np.max(np.log(amp[fast] * amp.size / tol) / sigma[fast]))
+                  if np.any(fast) else 0.0)
+        k = int(np.flatnonzero(slow & (lam.imag > 0))[0])
+        w = float(lam[k].imag)
+        phi = float(np.angle(2.0 * coef[k] * lam[k]))
+        m0 = math.ceil((t_fast * w + phi - 0.5 * math.pi) / math.pi)
+        taus = (0.5 * math.pi + np.array([m0, m0 + 1]) * math.pi - phi) / w
+        return t_fast, taus[taus >= t_fast]
+
     def extremes(self, output: str) -> Extremes:
         """Exact extremes of ``output`` during the passage and after it.
 
@@ -331,7 +363,7 @@ class PiecewiseLinearResponse(RoadResponse):
         j = self.index(output)
         scale = self._scale(j)
         h_grid = 2.0 * math.pi / (_SAMPLES_PER_PERIOD * float(np.abs(self.lam).max()))
-        tail = self._tail_length(j, scale)
+        tail, extra = self._tail_search(j, scale)
         lengths = np.append(np.diff(self.t_knots), tail)
         counts = np.maximum(np.ceil(lengths / h_grid).astype(int), 1)
         total = int(counts.sum()) + counts.size
@@ -360,6 +392,9 @@ class PiecewiseLinearResponse(RoadResponse):
                                              step_tol=1e-15, width_tol=1e-15, max_iter=60)
             cand_seg.append(bs)
             cand_tau.append(root)
+        if extra.size:
+            cand_seg.append(np.full(extra.size, lengths.size - 1))
+            cand_tau.append(extra)
         cs, ct = np.concatenate(cand_seg), np.concatenate(cand_tau)
         (cq,) = self._outputs(j, cs, ct, (0,))
         times = self.t_knots[cs] + ct

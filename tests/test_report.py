@@ -59,3 +59,40 @@ def test_chapter_4_section_fits_the_example_damper(built):
         assert f"figures/{fig}.png" in text
     # the fitted table lists the generating damper's values beside the fit (eq. 4.4)
     assert "| slope 3 [N s/mm] |" in text and "| 5.1 |" in text
+
+
+def test_section_3_5_fits_the_example_ride(built):
+    out, text = built
+    assert "## 10. A car over a speed bump" in text
+    for fig in ("fig3_19_ride_histories_front", "fig3_19_ride_histories_rear",
+                "fig3_20_ride_peaks"):
+        assert f"figures/{fig}.png" in text
+    claims = [c for c in json.loads((out / "claims.json").read_text())
+              if c["section"] == "3.5"]
+    assert len(claims) == 3
+    assert "| damping ratio zeta [-] | 0.33 |" in text
+
+
+def test_rk4_at_a_tenth_of_the_passage_is_unstable_exactly_where_its_region_ends():
+    """The reference's RK4 (step tp/10): bounded where |R(lambda h)| <= 1 for every mode."""
+    import numpy as np
+
+    from suspension_ctrl.inputs import TrapezoidBump
+    from suspension_ctrl.quarter_car import QuarterCar
+    from suspension_ctrl.report_ride import rk4_peaks
+    from suspension_ctrl.road import road_response
+
+    car = QuarterCar.from_frequencies(body_frequency=1.4, wheel_hop_frequency=11.0,
+                                      zeta=0.33, mass_ratio=0.114)
+    bump = TrapezoidBump(0.45, 0.06)
+    lam = np.linalg.eigvals(car.matrices()[0])
+    for kmh in (4.0, 8.0, 18.0):
+        v = kmh / 3.6
+        z = lam * bump.duration(v) / 10
+        growth = np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24).max()
+        body, _ = rk4_peaks(car, bump, v)
+        exact = road_response(car, bump, v).peak("xs_ddot")
+        if growth > 1:
+            assert body > 100 * exact
+        else:
+            assert abs(body / exact - 1) < 0.05
