@@ -1029,6 +1029,12 @@ def fit_damped_sinusoid(
     return modes[0]
 
 
+#: Smallest swing, as a fraction of the window's range, that peak spacing counts: the
+#: third-difference noise estimate sees white noise only, and noise low-passed by a
+#: recorder is smooth from sample to sample.
+SPACING_FLOOR = 0.05
+
+
 def _noise_rms(x: np.ndarray) -> float:
     """Robust white-noise RMS of a smooth signal from its third differences (MAD)."""
     d3 = np.diff(x, 3)
@@ -1100,10 +1106,13 @@ def peak_spacing(
     """Natural frequency and damping ratio from the spacing and decay of the extrema.
 
     The maxima and minima of the window alternate. An extremum counts once the signal
-    has retreated from it by 6 x the noise RMS (estimated from third differences) or 1 %
-    of the window's range, whichever is larger; the sequence ends at the first
-    peak-to-peak excursion below 20 x the noise RMS or 2 % of the range, where noise
-    would bias the decrement. Each extremum is refined by the vertex of the
+    has retreated from it by 6 x the noise RMS or 1 % of the window's range, whichever
+    is larger; the sequence ends at the first peak-to-peak excursion below 20 x the
+    noise RMS or 2 % of the range, where noise would bias the decrement. The noise RMS
+    is the larger of a third-difference estimate (white noise) and the residual of a
+    cubic Savitzky-Golay smoother a sixth of a half cycle wide (noise band-limited by a
+    recorder, which is smooth from sample to sample), the half cycle from a first pass
+    that counts only swings above :data:`SPACING_FLOOR` of the range. Each extremum is refined by the vertex of the
     least-squares parabola through its largest sample and ``w`` samples either side:
     ``w = 1`` (the three-point parabola) for a clean signal; with noise, the samples
     within about 3 noise RMS of the largest extremum's top (``+-sqrt(12 noise /
@@ -1153,7 +1162,17 @@ def peak_spacing(
     tau, x, t_start, t_stop = _window(time, signal, start, stop, 20)
     noise = _noise_rms(x)
     span = float(np.ptp(x))
-    found = _extrema(x, max(6.0 * noise, 0.01 * span))
+    found = _extrema(x, max(6.0 * noise, SPACING_FLOOR * span))
+    if len(found) >= 3:
+        # band-limited noise: the residual of a cubic smoother a third of a half cycle
+        # wide, from the first pass's spacing; then the extrema again, 1 % floor
+        from scipy.signal import savgol_filter
+
+        half = float(np.median(np.diff([k for k, _ in found])))
+        width = max(7, 2 * int(half / 6) + 1)
+        if width < x.size:
+            noise = max(noise, float(np.std(x - savgol_filter(x, width, 3))))
+            found = _extrema(x, max(6.0 * noise, 0.01 * span))
     w = 1
     if len(found) >= 2 and span > 0:
         # samples within about 3 noise RMS of the largest extremum: +-sqrt(12 noise/span) rad

@@ -569,6 +569,23 @@ def test_peak_spacing_with_noise_and_errors():
         peak_spacing(t, x, start=0.0, stop=0.6)  # one extremum
 
 
+def test_peak_spacing_with_band_limited_noise():
+    """Noise through a recorder's 50 Hz filter is smooth from sample to sample: the
+    third differences miss it; it must not be counted as extrema (which put the estimate
+    at twice the frequency). Peak spacing stays the rough method: a few extrema, each
+    moved by the noise, give errors of a few per cent (the damped-sinusoid fit does better)."""
+    from scipy.signal import butter, sosfilt
+
+    t = np.arange(3001) / FS
+    sos = butter(4, 50.0, fs=FS, output="sos")
+    for seed in range(3):
+        noise = sosfilt(sos, np.random.default_rng(seed).normal(0, 0.03, t.size))
+        x = damped_cosine(t, 1.4, 0.25, 1.0, 0.3) + noise
+        est = peak_spacing(t, x, start=0.0)
+        assert abs(est.damped_frequency_hz / (1.4 * math.sqrt(1 - 0.25**2)) - 1) < 0.06
+        assert abs(est.damping_ratio - 0.25) < 0.03
+
+
 def test_spectral_peak_of_a_long_lightly_damped_sinusoid():
     t = np.arange(20000) / FS  # 20 s
     fn, zeta = 10.0, 0.002
