@@ -1112,18 +1112,18 @@ def peak_spacing(
     is the larger of a third-difference estimate (white noise) and the residual of a
     cubic Savitzky-Golay smoother a sixth of a half cycle wide (noise band-limited by a
     recorder, which is smooth from sample to sample), the half cycle from a first pass
-    that counts only swings above :data:`SPACING_FLOOR` of the range. Each extremum is refined by the vertex of the
-    least-squares parabola through its largest sample and ``w`` samples either side:
-    ``w = 1`` (the three-point parabola) for a clean signal; with noise, the samples
-    within about 3 noise RMS of the largest extremum's top (``+-sqrt(12 noise /
-    range)`` rad), so that the noise does not bias the extremum upwards (the largest
-    of many noisy samples near a flat top would). The damped frequency is ``1 / (2 b)`` with ``b``
-    the slope of the least-squares line of the extremum times against their count;
-    ``sigma`` is minus the slope of the least-squares line of ``log`` of the
-    peak-to-peak excursions ``|x_(k+1) - x_k|`` against the time of ``x_k``.
-    Excursions decay as the extrema about the equilibrium do (by
-    ``exp(-sigma pi / wd)`` a half period), but need no offset: this is the logarithmic
-    decrement of ``|extremum - offset|`` without estimating the offset.
+    that counts only swings above :data:`SPACING_FLOOR` of the range. Each extremum is
+    refined by the vertex of the least-squares parabola through its largest sample and
+    ``w`` samples either side: ``w = 1`` (the three-point parabola) for a clean signal;
+    with noise, the samples within about 3 noise RMS of the largest extremum's top
+    (``+-sqrt(12 noise / range)`` rad), so that the noise does not bias the extremum
+    upwards (the largest of many noisy samples near a flat top would). The damped
+    frequency is ``1 / (2 b)`` with ``b`` the slope of the least-squares line of the
+    extremum times against their count; ``sigma`` is minus the slope of the
+    least-squares line of ``log`` of the peak-to-peak excursions ``|x_(k+1) - x_k|``
+    against the time of ``x_k``. Excursions decay as the extrema about the equilibrium
+    do (by ``exp(-sigma pi / wd)`` a half period), but need no offset: this is the
+    logarithmic decrement of ``|extremum - offset|`` without estimating the offset.
 
     For ``x = A exp(-sigma tau) cos(wd tau + phi)`` the extrema are exactly ``pi / wd``
     apart (at ``wd tau + phi = k pi - atan(sigma / wd)``, shifted from the peaks of the
