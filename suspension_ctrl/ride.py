@@ -25,6 +25,7 @@ Signal processing:
 from __future__ import annotations
 
 import csv
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -441,6 +442,17 @@ def speed_from_pulses(time: np.ndarray, pulses: np.ndarray, pulses_per_metre: fl
 # --- filtering -----------------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=64)
+def butterworth_sos(order: int, cutoff_hz: float, sample_rate: float) -> np.ndarray:
+    """Second-order sections of a digital Butterworth low-pass (designed once, cached).
+
+    The array is shared between callers: do not modify it.
+    """
+    from scipy.signal import butter
+
+    return butter(order, cutoff_hz, fs=sample_rate, output="sos")
+
+
 def lowpass(x: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = 4) -> np.ndarray:
     """Zero-phase Butterworth low-pass along the last axis.
 
@@ -476,7 +488,7 @@ def lowpass(x: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = 4)
         A cut-off at or above the Nyquist frequency or not positive, an order below 1,
         or fewer samples than the filter needs (more than ``3 (2 n_sections + 1)``).
     """
-    from scipy.signal import butter, sosfiltfilt
+    from scipy.signal import sosfiltfilt
 
     arr = v.as_float_array("x", x)
     if arr.ndim < 1:
@@ -487,7 +499,7 @@ def lowpass(x: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = 4)
     if fc >= 0.5 * fs:
         raise ParameterError(f"`cutoff_hz`: must be below the Nyquist frequency "
                              f"{0.5 * fs:g} Hz, got {fc:g}")
-    sos = butter(order, fc, fs=fs, output="sos")
+    sos = butterworth_sos(order, fc, fs)
     n = arr.shape[-1]
     need = 3 * (2 * len(sos) + 1)
     if n <= need:
@@ -891,10 +903,13 @@ def _candidates(tau: np.ndarray, x: np.ndarray, wmin: float, wmax: float,
     crossings = np.count_nonzero(np.signbit(xc[1:]) != np.signbit(xc[:-1]))
     if crossings >= 2:
         freqs.append(math.pi * (crossings - 1) / float(tau[-1] - tau[0]))
+    kept: list[float] = []
+    for w in (min(max(w, wmin), wmax) for w in freqs):
+        if all(abs(w / u - 1.0) > 0.1 for u in kept):  # one start per 10 % of frequency
+            kept.append(w)
     out = []
-    for w in freqs:
-        w = min(max(w, wmin), wmax)
-        for zeta in (0.05, 0.3, 0.6):
+    for w in kept:
+        for zeta in (0.1, 0.45):
             out.append(np.array([zeta * w / math.sqrt(1 - zeta * zeta), w]))
     return out
 
@@ -912,13 +927,13 @@ def fit_damped_sinusoid(
 
     The model is ``offset + sum_k A_k exp(-sigma_k tau) cos(wd_k tau + phi_k)`` with
     ``tau = t - start`` over the samples ``start <= t <= stop``. The amplitudes, phases
-    and offset enter linearly and are projected out (variable projection with
-    Kaufman's Jacobian); ``(sigma_k, wd_k)`` are found by
-    :func:`scipy.optimize.least_squares` (trust region, ``0 <= wd_k <= 0.95 pi / dt``:
-    a faster mode would alias onto a slower one) from several start values: the
-    largest peak of the window's spectrum (rectangular window, zero-padded), the mean
-    spacing of zero crossings and ``guess_hz``, each with damping ratios 0.05, 0.3 and
-    0.6. The lowest residual of a determined solution wins (finite, amplitudes below
+    and offset enter linearly and are projected out (variable projection with Kaufman's
+    Jacobian); ``(sigma_k, wd_k)`` are found by :func:`scipy.optimize.least_squares`
+    (trust region, ``0 <= wd_k <= 0.95 pi / dt``: a faster mode would alias onto a
+    slower one) from several start values: the largest peak of the window's spectrum
+    (rectangular window, zero-padded), the mean spacing of zero crossings and
+    ``guess_hz`` (one start per 10 % of frequency), each with damping ratios 0.1 and
+    0.45. The lowest residual of a determined solution wins (finite, amplitudes below
     100 x the signal's range, a Jacobian of full rank). A second mode starts from the
     spectrum of the one-mode fit's residual.
 

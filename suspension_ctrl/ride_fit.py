@@ -535,7 +535,7 @@ def model_history(system: QuarterCar | SDOF, bump: Profile, speed: float, time: 
     list of ndarray
         Body (and axle, for the quarter car) acceleration [m/s^2].
     """
-    from scipy.signal import butter, sosfilt
+    from scipy.signal import sosfilt
 
     model = "sdof" if isinstance(system, SDOF) else "quarter-car"
     r = road_response(system, bump, speed)
@@ -553,7 +553,8 @@ def model_history(system: QuarterCar | SDOF, bump: Profile, speed: float, time: 
     out = []
     for h in accel:
         if acquisition_filter_hz is not None:
-            h = sosfilt(butter(4, acquisition_filter_hz, fs=sample_rate, output="sos"), h)
+            h = sosfilt(ride.butterworth_sos(4, float(acquisition_filter_hz),
+                                             float(sample_rate)), h)
         out.append(ride.lowpass(h, sample_rate, cutoff_hz))
     return out
 
