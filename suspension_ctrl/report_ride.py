@@ -21,7 +21,7 @@ import numpy as np
 from suspension_ctrl.inputs import TrapezoidBump
 from suspension_ctrl.quarter_car import QuarterCar
 from suspension_ctrl.ride import read_ride_csv
-from suspension_ctrl.ride_fit import analyse_run, fit_ride, model_peaks
+from suspension_ctrl.ride_fit import _fit_histories, analyse_run, fit_ride, model_peaks
 from suspension_ctrl.road import road_response
 
 if TYPE_CHECKING:
@@ -41,6 +41,14 @@ def _script() -> Any:
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
+
+
+def _pm(value: float, stderr: float) -> str:
+    """``value ± stderr`` with two significant digits of the error (at least 4 decimals)."""
+    if not math.isfinite(stderr):
+        return f"{value:.4f} (held)"
+    digits = 4 if stderr <= 0 else max(4, 1 - math.floor(math.log10(stderr)))
+    return f"{value:.{digits}f} ± {stderr:.{digits}f}"
 
 
 def rk4_peaks(car: QuarterCar, bump: TrapezoidBump, speed: float) -> tuple[float, float]:
@@ -119,7 +127,13 @@ def section_ride(rep: Report) -> None:
     records = [read_ride_csv(p) for p in files]
     runs = [analyse_run(r, bump, pulses_per_metre=mk.PULSES_PER_METRE) for r in records]
     fit = fit_ride(runs, bump, acquisition_filter_hz=mk.ANTI_ALIAS_HZ)
-    plain = fit_ride(runs, bump)
+    # the same passes 1-2 (they do not see the recorder's filter), pass 3 without it
+    plain = {}
+    for axle, f in fit.axles.items():
+        have = [(s, a) for s, a in zip(f.speeds, f.runs, strict=True)]
+        start = np.array([f.peaks.values[k] for k in NAMES])
+        _, plain[axle] = _fit_histories(have, bump, "quarter-car", start, fit.cutoff_hz,
+                                        f.sample_rate)
     speed_err = max(abs(r.speed / (float(p.stem.split("_")[1][:-3]) / 3.6) - 1)
                     for r, p in zip(runs, files, strict=True))
     rep.add(f"Speeds from the pulses are within {100 * speed_err:.3f} % of the nominal ones.")
@@ -136,11 +150,9 @@ def section_ride(rep: Report) -> None:
                 "recorder's filter modelled |", "|---|---|---|---|---|---|"]
         for name, tv in zip(NAMES, truth, strict=True):
             cells = []
-            for p in (f.damping_first, plain.axles[axle].peaks, plain.axles[axle].histories,
-                      f.histories):
+            for p in (f.damping_first, f.peaks, plain[axle], f.histories):
                 val, se = p.values[name], p.stderr.get(name, float("nan"))
-                cells.append(f"{val:.4f}" + (f" ± {se:.4f}" if math.isfinite(se) else
-                                             " (held)"))
+                cells.append(_pm(val, se))
             rows.append(f"| {LABELS[name]} | {tv:g} | " + " | ".join(cells) + " |")
         rep.add("\n".join(rows))
         modes = QuarterCar.from_frequencies(**true).modes()
@@ -258,7 +270,7 @@ def section_ride(rep: Report) -> None:
         f"{modes_f['wheel_hop']['fn']:.2f}, {modes_r['wheel_hop']['fn']:.2f} Hz, zeta "
         f"{modes_f['wheel_hop']['zeta']:.2f}, {modes_r['wheel_hop']['zeta']:.2f})",
         verdict="the spectrum reads low by sqrt(1 - zeta^2) and the input's shape")
-    fp, rp = plain.axles["front"].peaks.values, plain.axles["rear"].peaks.values
+    fp, rp = fit.axles["front"].peaks.values, fit.axles["rear"].peaks.values
     fd, rd = fit.axles["front"].damping_first.values, fit.axles["rear"].damping_first.values
     rep.claim(
         section="3.5", claim="damping ratios by matching the quarter car's peak "
