@@ -204,8 +204,8 @@ def _build_parser() -> _Parser:
                     help="cut-off [Hz] of the recorder's causal anti-aliasing filter, if "
                     "known (4th-order Butterworth): modelled in the history fit")
     fr.add_argument("--format", default="json", choices=["json", "table", "csv"],
-                    help="output format: json (default, every key), table or csv (one row "
-                    "per run and axle)")
+                    help="output format: json (default, every key); table (a row per run "
+                    "and axle, then the fit per axle); csv (a row per run and axle)")
 
     lm = sub.add_parser("limit", help="least peak acceleration any damper force can achieve")
     lm.add_argument("--ratio", type=float, required=True,
@@ -402,6 +402,20 @@ def _ride_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
     return rows
 
 
+def _ride_fit_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
+    """The fitted parameters, one row per axle, for the table format."""
+    keys = ("body_frequency_hz", "damping_ratio", "wheel_hop_frequency_hz", "mass_ratio")
+    rows = []
+    for axle, fit in result["fit"].items():
+        row: dict[str, Any] = {"axle": axle, "model": fit["model"]}
+        for k in keys:
+            if k in fit:
+                row[k] = fit[k]
+                row[k + "_stderr"] = fit.get(k + "_stderr")
+        rows.append(row)
+    return rows
+
+
 def _limit_rows(args: argparse.Namespace) -> dict[str, Any]:
     from suspension_ctrl.limit import normalised_limit
 
@@ -498,6 +512,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             text = json.dumps(row, indent=2, allow_nan=False)
         else:
             text = _format(rows, args.format)
+            if args.command == "fit-ride" and args.format == "table":
+                text += "\n\n" + _format(_ride_fit_rows(row), "table")
     except (_UsageError, ParameterError, SimulationError, ArithmeticError) as exc:
         msg = str(exc).replace("\n", " ")
         print(f"{PROG}: error: {msg}", file=sys.stderr)

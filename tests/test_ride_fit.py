@@ -343,3 +343,16 @@ def test_trapezoid_bump_is_the_reference_hump():
     b = TrapezoidBump(0.45, 0.06)
     s, y = b.knots()
     assert np.allclose(s, [0, 0.15, 0.30, 0.45]) and np.allclose(y, [0, 0.06, 0.06, 0])
+
+
+def test_cli_table_ends_with_the_fit_per_axle(capsys):
+    code = main(["fit-ride", str(FILES[2]), str(FILES[5]), "--bump", "trapezoid:0.45:0.06",
+                 "--pulses-per-metre", "55", "--format", "table"])
+    out = capsys.readouterr().out.strip().split("\n\n")
+    assert code == 0 and len(out) == 2
+    fit = out[1].splitlines()
+    assert fit[0].split()[:3] == ["axle", "model", "body_frequency_hz"]
+    assert [line.split()[0] for line in fit[1:]] == ["front", "rear"]
+    # the table's damping ratios are the fit's (two runs: within 1 % of the truth)
+    zetas = [float(line.split()[4]) for line in fit[1:]]
+    assert zetas == pytest.approx([0.33, 0.30], rel=0.01)
