@@ -1220,6 +1220,11 @@ def peak_spacing(
         slope_se = math.sqrt(2.0 * noise**2 * float(np.sum(exc**-2.0))) / float(
             ext_t[1] - ext_t[0])
     sigma = -slope
+    if not sigma > 0:
+        raise ParameterError(
+            f"`signal`: the extrema in [{t_start:g}, {t_stop:g}] s do not decay (their "
+            f"envelope grows at {-sigma:.3g} 1/s): not a free response; check the window "
+            "(the bump's length and the speed)")
     est = _modal(sigma, wd, np.diag([slope_se**2, wd_se**2]))
     r = math.exp(-sigma * half)
     amp0 = math.exp(c0) / (1.0 + r)  # |extremum - offset| at tau = 0

@@ -71,7 +71,7 @@ class AxleRun:
     body_mode, body_peak_spacing : ModalEstimate
         Body mode from the body's free response once the wheel hop has died away:
         damped-sinusoid fit and peak spacing (standard errors inflated for the
-        low-passed noise, see :data:`NOISE_CORRELATION`).
+        low-passed noise, see :func:`noise_correlation`).
     wheel_hop_mode : ModalEstimate
         Wheel-hop mode from a two-mode damped-sinusoid fit of the axle's free response
         just after the passage (the mode above :data:`WHEEL_HOP_MIN_HZ`).
@@ -188,6 +188,18 @@ def analyse_run(
     name = record.source or "record"
     if speed is not None and pulses_per_metre is not None:
         raise ParameterError("give either `speed` or `pulses_per_metre`, not both")
+    try:
+        return _analyse(record, bump, speed, pulses_per_metre, cutoff_hz,
+                        body_frequency_guess_hz)
+    except ParameterError as exc:
+        text = str(exc)
+        raise ParameterError(text if text.startswith(name) else f"{name}: {text}") from None
+
+
+def _analyse(record: ride.RideRecord, bump: Profile, speed: float | None,
+             pulses_per_metre: float | None, cutoff_hz: float,
+             body_frequency_guess_hz: float | None) -> RunAnalysis:
+    name = record.source or "record"
     if speed is not None:
         speed = v.positive_scalar("speed", speed)
         source = "given"
@@ -201,20 +213,25 @@ def analyse_run(
         raise ParameterError(f"{name}: give the speed [m/s] or the pulse calibration "
                              "`pulses_per_metre`")
     duration = float(bump.duration(speed))
+    if not duration < record.time[-1] - record.time[0]:
+        raise ParameterError(
+            f"at {speed:.4g} m/s the {bump.length:g} m bump takes {duration:.4g} s, longer "
+            f"than the record ({record.time[-1] - record.time[0]:.4g} s): check the speed "
+            "and the bump's length")
     filt = record.filtered(cutoff_hz)
     t = filt.time
     axles = {}
     for axle in filt.axles:
         body, wheel = filt.body(axle), filt.axle(axle)
-        # on the unfiltered channel: a zero-phase filter spreads the onset backwards
-        arrival = ride.detect_passage(t, record.axle(axle))
-        quiet = t < arrival - 0.02
-        if np.count_nonzero(quiet) >= 10:
-            body = body - body[quiet].mean()
-            wheel = wheel - wheel[quiet].mean()
-        peaks = ride.extract_peaks(t, body, wheel, arrival, duration)
-        end = arrival + duration
         try:
+            # on the unfiltered channel: a zero-phase filter spreads the onset backwards
+            arrival = ride.detect_passage(t, record.axle(axle))
+            quiet = t < arrival - 0.02
+            if np.count_nonzero(quiet) >= 10:
+                body = body - body[quiet].mean()
+                wheel = wheel - wheel[quiet].mean()
+            peaks = ride.extract_peaks(t, body, wheel, arrival, duration)
+            end = arrival + duration
             hop_mode, hop_peak, band = _wheel_hop(t, wheel, end, cutoff_hz, filt.sample_rate)
             free = end + HOP_PERIODS / hop_mode.frequency_hz  # the wheel hop has died away
             stop = min(free + FREE_TIME, t[-1])
@@ -241,12 +258,12 @@ def _inflated(est: Any, cutoff_hz: float, sample_rate: float) -> Any:
     square root of that (a Monte Carlo on filtered white noise gives 2.8-3.9 at
     ``fs / fc = 20``, against 3.3).
     """
-    k = NOISE_CORRELATION(cutoff_hz, sample_rate) ** 0.5
+    k = noise_correlation(cutoff_hz, sample_rate) ** 0.5
     return dataclasses.replace(est, frequency_hz_stderr=k * est.frequency_hz_stderr,
                                damping_ratio_stderr=k * est.damping_ratio_stderr)
 
 
-def NOISE_CORRELATION(cutoff_hz: float, sample_rate: float) -> float:  # noqa: N802
+def noise_correlation(cutoff_hz: float, sample_rate: float) -> float:
     """Samples over which noise low-passed at ``cutoff_hz`` stays correlated, >= 1."""
     return max(1.0, sample_rate / (1.8 * min(cutoff_hz, 0.5 * sample_rate)))
 
@@ -293,20 +310,37 @@ _OUTPUTS = {"quarter-car": ("xs_ddot", "xu_ddot"), "sdof": ("x_ddot",)}
 
 
 def _to_internal(p: np.ndarray, model: str) -> np.ndarray:
-    """Unconstrained coordinates: logs, and the wheel hop as log of its margin."""
-    q = np.log(np.asarray(p, float))
-    if model == "quarter-car":
-        # fh**2 mass_ratio > 4 fn1**2: fit log(fh sqrt(mr) / (2 fn1) - 1)
-        margin = p[2] * math.sqrt(p[3]) / (2.0 * p[0]) - 1.0
-        q[2] = math.log(max(margin, 1e-6))
-    return q
+    """Fit coordinates: the logarithms of the parameters."""
+    return np.log(np.asarray(p, float))
 
 
 def _to_params(q: np.ndarray, model: str) -> np.ndarray:
-    p = np.exp(q)
+    return np.exp(np.asarray(q, float))
+
+
+def _bounds(model: str, modal: dict[str, float], sample_rate: float
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the fit coordinates, about the measured modes.
+
+    Body frequency within a factor 2 of the measured body mode, damping ratio in
+    [0.005, 2], wheel hop between half and twice the measured one (below 0.45 fs) and
+    above 1.5 body frequencies, mass ratio in [0.01, 1]: a fit that leaves these has
+    lost the car (wrong units, bump or speed) and would only grow slow.
+    """
+    fb = modal["body_frequency_hz"]
+    lo = [0.5 * fb, 0.005]
+    hi = [2.0 * fb, 2.0]
     if model == "quarter-car":
-        p[2] = 2.0 * p[0] * (1.0 + math.exp(q[2])) / math.sqrt(p[3])
-    return p
+        fh = modal["wheel_hop_frequency_hz"]
+        lo += [max(0.5 * fh, 1.5 * fb), 0.01]
+        hi += [max(min(2.0 * fh, 0.45 * sample_rate), 1.5 * lo[2]), 1.0]
+    return np.log(lo), np.log(hi)
+
+
+def _inside(q: np.ndarray, bounds: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    lo, hi = bounds
+    span = hi - lo
+    return np.clip(q, lo + 1e-6 * span, hi - 1e-6 * span)
 
 
 def model_peaks(params: Sequence[float], bump: Profile, speeds: Sequence[float],
@@ -398,14 +432,22 @@ def _stderr_params(q: np.ndarray, cov_q: np.ndarray, model: str) -> np.ndarray:
 
 
 def _fit_peaks(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
-               start: np.ndarray, free: Sequence[int]) -> tuple[np.ndarray, ParameterFit]:
+               start: np.ndarray, free: Sequence[int],
+               bounds: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, ParameterFit]:
     from scipy.optimize import least_squares
 
     speeds = [s for s, _ in runs]
     keys = ("peak_body_acceleration", "peak_axle_acceleration")[:len(_OUTPUTS[model])]
     meas = np.array([[a.peaks[k] for k in keys] for _, a in runs])
-    q0 = _to_internal(start, model)
+    q0 = _inside(_to_internal(start, model), bounds)
     free = list(free)
+    names = _NAMES[model]
+    if meas.size <= len(free):  # no spare data: the pass would fit noise exactly
+        p = _to_params(q0, model)
+        return p, ParameterFit(
+            f"peaks (skipped: {meas.size} peaks for {len(free)} parameters)",
+            dict(zip(names, p, strict=True)), dict.fromkeys(names, float("nan")),
+            float("nan"))
 
     def resid(qf: np.ndarray) -> np.ndarray:
         q = q0.copy()
@@ -417,14 +459,14 @@ def _fit_peaks(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
         return (pk / meas - 1.0).ravel()
 
     sol = least_squares(resid, q0[free], method="trf", x_scale=1.0, diff_step=1e-7,
-                        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)
+                        bounds=(bounds[0][free], bounds[1][free]),
+                        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=100)
     q = q0.copy()
     q[free] = sol.x
     cov_f = _covariance(sol.jac, sol.fun, len(free))
     cov = np.zeros((q.size, q.size))
     cov[np.ix_(free, free)] = cov_f
     se = _stderr_params(q, cov, model)
-    names = _NAMES[model]
     p = _to_params(q, model)
     fixed = [i for i in range(q.size) if i not in free]
     se[fixed] = np.nan
@@ -562,6 +604,7 @@ def model_history(system: QuarterCar | SDOF, bump: Profile, speed: float, time: 
 def _fit_histories(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
                    start: np.ndarray, cutoff_hz: float, sample_rate: float,
                    acquisition_filter_hz: float | None = None,
+                   bounds: tuple[np.ndarray, np.ndarray] | None = None,
                    ) -> tuple[np.ndarray, ParameterFit]:
     from scipy.optimize import least_squares
     from scipy.sparse import lil_matrix
@@ -574,7 +617,14 @@ def _fit_histories(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
     weights = [1.0 / max(np.abs(c).max(), 1e-300) for c in chans]
     sizes = [a.time.size for _, a in runs]
     meas = np.concatenate([c * w for c, w in zip(chans, weights, strict=True)])
-    q0 = np.concatenate([_to_internal(start, model), np.zeros(len(runs))])
+    q_start = _to_internal(start, model)
+    if bounds is None:
+        bounds = (q_start - math.log(2.0), q_start + math.log(2.0))
+    q_start = _inside(q_start, bounds)
+    q0 = np.concatenate([q_start, np.zeros(len(runs))])
+    shift = 0.25  # s: an arrival offset beyond this is not the same event
+    lo = np.concatenate([bounds[0], np.full(len(runs), -shift)])
+    hi = np.concatenate([bounds[1], np.full(len(runs), shift)])
 
     def resid(x: np.ndarray) -> np.ndarray:
         q, offsets = x[:n_par], x[n_par:]
@@ -604,9 +654,10 @@ def _fit_histories(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
             sparsity[base + bounds[i]:base + bounds[i + 1], n_par + i] = 1
     x_scale = np.concatenate([np.ones(n_par), np.full(len(runs), 1e-3)])
     sol = least_squares(resid, q0, method="trf", jac_sparsity=sparsity, x_scale=x_scale,
-                        diff_step=1e-7, xtol=1e-8, ftol=1e-8, gtol=1e-10, max_nfev=200)
+                        bounds=(lo, hi), diff_step=1e-7, xtol=1e-8, ftol=1e-8, gtol=1e-10,
+                        max_nfev=60)
     jac = sol.jac.toarray() if hasattr(sol.jac, "toarray") else sol.jac
-    cov = _covariance(jac, sol.fun, q0.size, NOISE_CORRELATION(cutoff_hz, sample_rate))
+    cov = _covariance(jac, sol.fun, q0.size, noise_correlation(cutoff_hz, sample_rate))
     q = sol.x[:n_par]
     se = _stderr_params(q, cov[:n_par, :n_par], model)
     names = _NAMES[model]
@@ -897,6 +948,34 @@ def _json_ready(obj: Any) -> Any:
     return obj
 
 
+#: Largest RMS relative difference between the fitted model's peaks and the measured
+#: ones that a fit may return; beyond it the records and the model do not describe the
+#: same thing (units, bump, speeds).
+PEAK_MISMATCH = 0.25
+
+
+def _check_fit(axle: str, model: str, params: np.ndarray, modal: dict[str, float],
+               peak_error: np.ndarray, bounds: tuple[np.ndarray, np.ndarray]) -> None:
+    """Refuse a fit that does not describe the records, with what to check."""
+    hints = ("check the acceleration unit (--unit g), the bump's height and length "
+             "(--bump) and the speeds (--speed or --pulses-per-metre)")
+    rms = float(np.sqrt(np.mean(peak_error**2)))
+    if not rms <= PEAK_MISMATCH:
+        ratio = float(np.exp(np.mean(np.log1p(np.clip(peak_error, -0.999, None)))))
+        raise ParameterError(
+            f"{axle} axle: the fitted {model}'s peaks differ from the measured ones by "
+            f"{100 * rms:.0f} % RMS (model/measured {ratio:.3g} on average): no {model} over "
+            f"this bump fits these records; {hints}")
+    q = _to_internal(params, model)
+    at_edge = (np.abs(q - bounds[0]) < 1e-3) | (np.abs(q - bounds[1]) < 1e-3)
+    if np.any(at_edge):
+        names = [n for n, e in zip(_NAMES[model], at_edge, strict=True) if e]
+        raise ParameterError(
+            f"{axle} axle: the fit ran to the edge of its range in {', '.join(names)} "
+            f"({', '.join(f'{float(x):.4g}' for x in params[at_edge])}), away from the "
+            f"measured modes (body {modal['body_frequency_hz']:.3g} Hz); {hints}")
+
+
 def fit_ride(
     runs: Sequence[RunAnalysis],
     bump: Profile,
@@ -947,29 +1026,35 @@ def fit_ride(
         have = [(r.speed, r.axles[axle]) for r in runs if axle in r.axles]
         if not have:
             continue
-        if len(have) < 2:
-            raise ParameterError(f"`runs`: the {axle} axle is in only one run; a fit needs two")
+        speeds = np.array([sp for sp, _ in have])
+        distinct = np.unique(np.round(np.log(speeds) / 0.01))  # 1 % apart
+        if distinct.size < 2:
+            where = ", ".join(str(r.source) for r in runs if axle in r.axles)
+            raise ParameterError(
+                f"`runs`: the {axle} axle needs runs at two or more speeds (1 % apart); got "
+                f"{len(have)} at {', '.join(f'{sp:.4g}' for sp in speeds)} m/s ({where})")
         fs = sample_rate or 1.0 / float(np.median(np.diff(have[0][1].time)))
+        if acquisition_filter_hz is not None and not acquisition_filter_hz < 0.5 * fs:
+            raise ParameterError(
+                f"`acquisition_filter_hz` (--acquisition-filter): must be below the "
+                f"Nyquist frequency {0.5 * fs:g} Hz of the records, got "
+                f"{acquisition_filter_hz:g}")
         modal = _modal_summary(have)
         f_body, z_body = modal["body_frequency_hz"], modal["body_damping_ratio"]
+        bounds = _bounds(model, modal, fs)
         if model == "sdof":
             start = np.array([f_body, z_body])
-        else:
-            f_hop = modal["wheel_hop_frequency_hz"]
-            mr = mass_ratio_guess
-            f_hop = max(f_hop, 2.2 * f_body / math.sqrt(mr))
-            start = np.array([f_body, z_body, f_hop, mr])
-        if model == "sdof":
-            _, first = _fit_peaks(have, bump, model, start, free=[1])
+            _, first = _fit_peaks(have, bump, model, start, [1], bounds)
         else:
             _, first = _fit_damping_first(have, bump, modal, mass_ratio_guess)
         p1 = np.array(list(first.values.values()))
-        p2, peaks = _fit_peaks(have, bump, model, p1, free=list(range(p1.size)))
-        p3, hist = _fit_histories(have, bump, model, p2, cutoff_hz, fs, acquisition_filter_hz)
-        speeds = np.array([s for s, _ in have])
+        p2, peaks = _fit_peaks(have, bump, model, p1, list(range(p1.size)), bounds)
+        p3, hist = _fit_histories(have, bump, model, p2, cutoff_hz, fs, acquisition_filter_hz,
+                                  bounds)
         keys = ("peak_body_acceleration", "peak_axle_acceleration")[:len(_OUTPUTS[model])]
         meas = np.array([[a.peaks[k] for k in keys] for _, a in have])
         fitted = model_peaks(p3, bump, speeds, model)
+        _check_fit(axle, model, p3, modal, fitted / meas - 1.0, bounds)
         fits[axle] = AxleFit(axle, model, modal, first, peaks, hist, speeds, meas, fitted,
                              [a for _, a in have], bump, cutoff_hz, fs, acquisition_filter_hz)
     return RideFit(runs, bump, cutoff_hz, fits, acquisition_filter_hz)

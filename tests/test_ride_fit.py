@@ -330,7 +330,7 @@ def test_cli_missing_file_and_no_pulses(capsys, tmp_path):
     assert "pulses" in line
 
 
-def test_cli_table_has_a_row_per_run_and_axle(capsys):
+def test_cli_csv_has_a_row_per_run_and_axle(capsys):
     code = main(["fit-ride", str(FILES[2]), str(FILES[5]), "--bump", "trapezoid:0.45:0.06",
                  "--speed", f"{8 / 3.6},{18 / 3.6}", "--format", "csv"])
     out = capsys.readouterr().out.strip().splitlines()
@@ -356,3 +356,46 @@ def test_cli_table_ends_with_the_fit_per_axle(capsys):
     # the table's damping ratios are the fit's (two runs: within 1 % of the truth)
     zetas = [float(line.split()[4]) for line in fit[1:]]
     assert zetas == pytest.approx([0.33, 0.30], rel=0.01)
+
+
+def _strip_units(src: Path, dst: Path, factor: float = 1.0) -> Path:
+    """``src`` with a header of bare names and accelerations multiplied by ``factor``."""
+    rec = read_ride_csv(src)
+    lines = ["time," + ",".join(CHANNELS) + ",pulses"]
+    for i in range(rec.time.size):
+        vals = ",".join(f"{rec.channels[c][i] * factor:.6g}" for c in CHANNELS)
+        lines.append(f"{rec.time[i]:.3f},{vals},{int(rec.pulses[i])}")
+    dst.write_text("\n".join(lines) + "\n")
+    return dst
+
+
+def test_cli_refuses_records_in_g_read_as_m_per_s2(capsys, tmp_path):
+    """A unit forgotten: the peaks are 9.8 times off, no car fits; one line, quickly."""
+    files = [_strip_units(p, tmp_path / p.name, 1 / 9.80665) for p in (FILES[2], FILES[5])]
+    line = _err(capsys, ["fit-ride", *map(str, files), "--bump", "trapezoid:0.45:0.06",
+                         "--pulses-per-metre", "55"])
+    assert "--unit g" in line
+    code = main(["fit-ride", *map(str, files), "--bump", "trapezoid:0.45:0.06",
+                 "--pulses-per-metre", "55", "--unit", "g", "--format", "csv"])
+    assert code == 0
+    capsys.readouterr()
+
+
+def test_cli_refuses_one_speed_twice_and_a_filter_past_nyquist(capsys):
+    line = _err(capsys, ["fit-ride", str(FILES[3]), str(FILES[3]), "--bump",
+                         "trapezoid:0.45:0.06", "--pulses-per-metre", "55"])
+    assert "two or more speeds" in line
+    line = _err(capsys, ["fit-ride", str(FILES[0]), str(FILES[7]), "--bump",
+                         "trapezoid:0.45:0.06", "--pulses-per-metre", "55",
+                         "--acquisition-filter", "600"])
+    assert "--acquisition-filter" in line and "500" in line
+
+
+def test_two_runs_skip_the_all_parameter_peak_pass(clean_fit):
+    """Two runs give four peaks: the four-parameter peak pass would fit them exactly."""
+    runs, _ = clean_fit
+    fit = fit_ride(runs[2:], MK.BUMP)
+    for axle in ("front", "rear"):
+        assert fit.axles[axle].peaks.method.startswith("peaks (skipped")
+        got = np.array([fit.axles[axle].values[k] for k in NAMES])
+        assert np.max(np.abs(got / _truth(axle) - 1)) <= 1e-4
