@@ -21,7 +21,7 @@ import numpy as np
 from suspension_ctrl.inputs import TrapezoidBump
 from suspension_ctrl.quarter_car import QuarterCar
 from suspension_ctrl.ride import read_ride_csv
-from suspension_ctrl.ride_fit import _fit_histories, analyse_run, fit_ride, model_peaks
+from suspension_ctrl.ride_fit import _fit_histories, analyse_run, fit_ride
 from suspension_ctrl.road import road_response
 
 if TYPE_CHECKING:
@@ -214,7 +214,6 @@ def section_ride(rep: Report) -> None:
     # the reference's methods beside the exact ones
     front = QuarterCar.from_frequencies(**mk.AXLES["front"])
     speeds = fit.axles["front"].speeds
-    exact = model_peaks(list(fit.axles["front"].values.values()), bump, speeds)
     rk4 = np.array([rk4_peaks(front, bump, s) for s in speeds])
     true_pk = np.array([[road_response(front, bump, s).peak(o) for o in ("xs_ddot",
                                                                          "xu_ddot")]
@@ -247,7 +246,6 @@ def section_ride(rep: Report) -> None:
         "matched to such peaks inherits that error. The exact fit's peaks match the runs to "
         f"{100 * np.abs(errs['front'][:, 0]).max():.1f} % (body)."
     )
-    del exact
 
     fm, rm = fit.axles["front"].modal, fit.axles["rear"].modal
     modes_f = QuarterCar.from_frequencies(**mk.AXLES["front"]).modes()

@@ -395,6 +395,11 @@ class ParameterFit:
     rms_residual: float
     offsets: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        for name in ("values", "stderr"):
+            object.__setattr__(self, name, {k: float(x) for k, x in getattr(self, name).items()})
+        object.__setattr__(self, "rms_residual", float(self.rms_residual))
+
     def to_dict(self) -> dict[str, Any]:
         """Values, ``<name>_stderr`` and the residual, JSON-ready."""
         out: dict[str, Any] = {"method": self.method}
@@ -420,14 +425,12 @@ def _stderr_params(q: np.ndarray, cov_q: np.ndarray, model: str) -> np.ndarray:
     """Standard errors of the parameters from those of the internal coordinates."""
     n = q.size
     jac = np.empty((n, n))
-    base = _to_params(q, model)
     for i in range(n):
         dq = np.zeros(n)
         step = 1e-6 * max(1.0, abs(q[i]))
         dq[i] = step
         jac[:, i] = (_to_params(q + dq, model) - _to_params(q - dq, model)) / (2 * step)
     cov = jac @ cov_q @ jac.T
-    del base
     return np.sqrt(np.clip(np.diag(cov), 0.0, None))
 
 
