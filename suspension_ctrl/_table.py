@@ -14,7 +14,7 @@ import csv
 import io
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -167,3 +167,25 @@ def read_table(path: str | Path) -> Table:
         columns.append((m.group("name").strip(), (m.group("unit") or "").strip()) if m
                        else (cell.strip(), ""))
     return Table(p.name, tuple(columns), tuple(rows[1:]), tuple(lines[1:]))
+
+
+def parse_columns(text: str, names: Sequence[str]) -> dict[str, str]:
+    """Parse ``--columns`` text ``name=column,...`` into ``{name: column}``.
+
+    ``names`` are the record names a file's columns may be mapped to; an unknown or
+    repeated name, a pair without ``=`` or an empty column gives one ParameterError
+    naming ``--columns``.
+    """
+    out: dict[str, str] = {}
+    for part in text.split(","):
+        if "=" not in part:
+            raise ParameterError(f"`--columns`: expected name=column pairs, got {text!r}")
+        key, val = (s.strip() for s in part.split("=", 1))
+        if key not in names:
+            raise ParameterError(f"`--columns`: unknown name {key!r}; use {', '.join(names)}")
+        if not val:
+            raise ParameterError(f"`--columns`: empty column name for {key!r}")
+        if key in out:
+            raise ParameterError(f"`--columns`: {key!r} is given twice")
+        out[key] = val
+    return out

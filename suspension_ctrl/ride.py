@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from suspension_ctrl import _validate as v
+from suspension_ctrl._table import parse_columns as _parse_columns
 from suspension_ctrl._table import read_table
 from suspension_ctrl.errors import ParameterError
 
@@ -256,19 +257,7 @@ def parse_columns(text: str) -> dict[str, str]:
     dict
         File column name by record name.
     """
-    out: dict[str, str] = {}
-    for part in text.split(","):
-        if "=" not in part:
-            raise ParameterError(f"`--columns`: expected name=column pairs, got {text!r}")
-        key, val = (s.strip() for s in part.split("=", 1))
-        if key not in _NAMES:
-            raise ParameterError(f"`--columns`: unknown name {key!r}; use {', '.join(_NAMES)}")
-        if not val:
-            raise ParameterError(f"`--columns`: empty column name for {key!r}")
-        if key in out:
-            raise ParameterError(f"`--columns`: {key!r} is given twice")
-        out[key] = val
-    return out
+    return _parse_columns(text, _NAMES)
 
 
 def read_ride_csv(

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from suspension_ctrl import _validate as v
+from suspension_ctrl._table import parse_columns as _parse_columns
 from suspension_ctrl._table import read_table
 from suspension_ctrl.errors import ParameterError
 
@@ -293,18 +294,7 @@ def parse_columns(text: str) -> dict[str, str]:
     text : str
         Comma-separated ``name=column`` pairs, names ``time``, ``displacement``, ``force``.
     """
-    out: dict[str, str] = {}
-    for part in text.split(","):
-        if "=" not in part:
-            raise ParameterError(f"`--columns`: expected name=column pairs, got {text!r}")
-        key, val = (s.strip() for s in part.split("=", 1))
-        if key not in UNITS:
-            raise ParameterError(
-                f"`--columns`: unknown name {key!r}; use time, displacement, force")
-        if not val:
-            raise ParameterError(f"`--columns`: empty column name for {key!r}")
-        out[key] = val
-    return out
+    return _parse_columns(text, tuple(UNITS))
 
 
 def read_rig_csv(
