@@ -295,18 +295,25 @@ class PiecewiseLinearResponse(RoadResponse):
         (qs,) = self._outputs(j, seg, loc, (0,))
         return float(max(np.abs(q).max(), np.abs(qs).max(), 1e-300))
 
+    def _mode_settling(self, j: int, scale: float) -> tuple[np.ndarray, np.ndarray]:
+        """Modal amplitudes of output ``j`` after the last knot and each mode's settling.
+
+        A mode's bound on the output and its slope is ``amp_k exp(-sigma_k tau)``; it is
+        below ``1e-14 scale / n`` after ``settle_k`` (0 for a mode already below).
+        """
+        coef = (self.c[j] @ self._vec) * self._z[self.t_knots.size - 1]
+        amp = np.abs(coef) * np.maximum(1.0, np.abs(self.lam))  # the slope's terms too
+        ratio = amp * amp.size / (_SETTLE * scale)
+        with np.errstate(divide="ignore"):
+            settle = np.where(ratio > 1.0, np.log(ratio) / -self.lam.real, 0.0)
+        return coef, settle
+
     def _tail_length(self, j: int, scale: float) -> float:
-        last = self.t_knots.size - 1
+        if self._modal:
+            return float(self._mode_settling(j, scale)[1].max())
         sigma = -self.lam.real
         tol = _SETTLE * scale
-        if self._modal:
-            amp = np.abs((self.c[j] @ self._vec) * self._z[last])
-            amp = amp * np.maximum(1.0, np.abs(self.lam))  # the slope's terms too
-            big = amp > tol / amp.size
-            if not np.any(big):
-                return 0.0
-            return float(np.max(np.log(amp[big] * amp.size / tol) / sigma[big]))
-        w = self._w[last]
+        w = self._w[self.t_knots.size - 1]
         t_end = 1.0 / sigma.min()
         for _ in range(200):
             e = expm(self.a * t_end)
@@ -323,23 +330,19 @@ class PiecewiseLinearResponse(RoadResponse):
         tau))``: its next maximum and minimum are at ``arg(A lambda) + w tau = pi/2 +
         m pi``, the first two after the others settled, and every later one is smaller.
         """
-        full = self._tail_length(j, scale)
-        if not self._modal or full == 0.0:
+        if not self._modal:
+            return self._tail_length(j, scale), np.empty(0)
+        coef, settle = self._mode_settling(j, scale)
+        big = settle > 0.0
+        full = float(settle.max())
+        if not np.any(big):
             return full, np.empty(0)
-        last = self.t_knots.size - 1
         lam = self.lam
         sigma = -lam.real
-        tol = _SETTLE * scale
-        coef = (self.c[j] @ self._vec) * self._z[last]
-        amp = np.abs(coef) * np.maximum(1.0, np.abs(lam))
-        big = amp > tol / amp.size
-        slowest = sigma[big].min()
-        slow = big & (sigma <= slowest * (1 + 1e-9))
+        slow = big & (sigma <= sigma[big].min() * (1 + 1e-9))
         if np.count_nonzero(slow) != 2 or not np.any(lam[slow].imag > 0):
             return full, np.empty(0)  # not one oscillating pair: search the whole tail
-        fast = big & ~slow
-        t_fast = (float(np.max(np.log(amp[fast] * amp.size / tol) / sigma[fast]))
-                  if np.any(fast) else 0.0)
+        t_fast = float(settle[big & ~slow].max(initial=0.0))
         k = int(np.flatnonzero(slow & (lam.imag > 0))[0])
         w = float(lam[k].imag)
         phi = float(np.angle(2.0 * coef[k] * lam[k]))
