@@ -21,8 +21,7 @@ import numpy as np
 from suspension_ctrl.inputs import TrapezoidBump
 from suspension_ctrl.quarter_car import QuarterCar
 from suspension_ctrl.ride import read_ride_csv
-from suspension_ctrl.ride_fit import _fit_histories, analyse_run, fit_ride
-from suspension_ctrl.road import road_response
+from suspension_ctrl.ride_fit import _fit_histories, analyse_run, fit_ride, model_peaks
 
 if TYPE_CHECKING:
     from suspension_ctrl.report import Report
@@ -215,9 +214,9 @@ def section_ride(rep: Report) -> None:
     front = QuarterCar.from_frequencies(**mk.AXLES["front"])
     speeds = fit.axles["front"].speeds
     rk4 = np.array([rk4_peaks(front, bump, s) for s in speeds])
-    true_pk = np.array([[road_response(front, bump, s).peak(o) for o in ("xs_ddot",
-                                                                         "xu_ddot")]
-                        for s in speeds])
+    true_pk = model_peaks([mk.AXLES["front"][k] for k in ("body_frequency", "zeta",
+                                                          "wheel_hop_frequency",
+                                                          "mass_ratio")], bump, speeds)
     rk_err = rk4 / true_pk - 1
     stable = np.all(np.abs(rk_err) < 10.0, axis=1)
     hop = front.modes()["wheel_hop"]

@@ -343,6 +343,12 @@ def _inside(q: np.ndarray, bounds: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     return np.clip(q, lo + 1e-6 * span, hi - 1e-6 * span)
 
 
+def _measured_peaks(runs: Sequence[tuple[float, AxleRun]], model: str) -> np.ndarray:
+    """``max |a|`` of the body (and the axle) of each run [m/s^2], as :func:`model_peaks`."""
+    keys = ("peak_body_acceleration", "peak_axle_acceleration")[:len(_OUTPUTS[model])]
+    return np.array([[a.peaks[k] for k in keys] for _, a in runs])
+
+
 def model_peaks(params: Sequence[float], bump: Profile, speeds: Sequence[float],
                 model: str = "quarter-car") -> np.ndarray:
     """Exact peak accelerations of the model at each speed.
@@ -440,8 +446,7 @@ def _fit_peaks(runs: list[tuple[float, AxleRun]], bump: Profile, model: str,
     from scipy.optimize import least_squares
 
     speeds = [s for s, _ in runs]
-    keys = ("peak_body_acceleration", "peak_axle_acceleration")[:len(_OUTPUTS[model])]
-    meas = np.array([[a.peaks[k] for k in keys] for _, a in runs])
+    meas = _measured_peaks(runs, model)
     q0 = _inside(_to_internal(start, model), bounds)
     free = list(free)
     names = _NAMES[model]
@@ -520,8 +525,7 @@ def _fit_damping_first(runs: list[tuple[float, AxleRun]], bump: Profile,
     from scipy.optimize import minimize_scalar
 
     speeds = [s for s, _ in runs]
-    keys = ("peak_body_acceleration", "peak_axle_acceleration")
-    meas = np.array([[a.peaks[k] for k in keys] for _, a in runs])
+    meas = _measured_peaks(runs, "quarter-car")
     fb, fh = modal["body_frequency_hz"], modal["wheel_hop_frequency_hz"]
 
     def params(zeta: float) -> np.ndarray:
@@ -1054,8 +1058,7 @@ def fit_ride(
         p2, peaks = _fit_peaks(have, bump, model, p1, list(range(p1.size)), bounds)
         p3, hist = _fit_histories(have, bump, model, p2, cutoff_hz, fs, acquisition_filter_hz,
                                   bounds)
-        keys = ("peak_body_acceleration", "peak_axle_acceleration")[:len(_OUTPUTS[model])]
-        meas = np.array([[a.peaks[k] for k in keys] for _, a in have])
+        meas = _measured_peaks(have, model)
         fitted = model_peaks(p3, bump, speeds, model)
         _check_fit(axle, model, p3, modal, fitted / meas - 1.0, bounds)
         fits[axle] = AxleFit(axle, model, modal, first, peaks, hist, speeds, meas, fitted,
