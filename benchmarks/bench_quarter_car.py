@@ -15,7 +15,7 @@ acceleration ``xs''``, the suspension travel ``xs - xu`` and the unsprung accele
 
 Three ways of computing them:
 
-* exact: ``suspension_ctrl.quarter_car.quarter_car_spectrum`` on the whole spectrum;
+* exact: ``suspension_ctrl.analysis.quarter_car.quarter_car_spectrum`` on the whole spectrum;
 * competitor: one ``control.forced_response`` call per point on ``control.ss`` built from
   ``QuarterCar.matrices(normalised=True)`` (one model per zeta), on a uniform grid, peaks
   read as the largest ``|output|`` among the samples, step set by a convergence study
@@ -44,7 +44,8 @@ import scipy
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl.quarter_car import QC_OUTPUTS, QuarterCar, quarter_car_spectrum
+from suspension_ctrl.analysis.quarter_car import quarter_car_spectrum
+from suspension_ctrl.models.quarter_car import QC_OUTPUTS, QuarterCar
 
 TWO_PI = 2.0 * math.pi
 MASS_RATIO, STIFFNESS_RATIO = 0.1, 10.0  # mu / ms, kt / ks (quarter_car_spectrum defaults)

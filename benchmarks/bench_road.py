@@ -11,7 +11,7 @@ with ``y`` piece-wise linear in time (knots at ``s / v`` for the corners ``s`` =
 0.30, 0.45 m) and flat after the hump. The quantity is the peak body acceleration
 ``max |xs''|`` over ``t >= 0``. Ways of computing it:
 
-* exact: ``suspension_ctrl.road.road_response(car, bump, v).extremes("xs_ddot").peak``,
+* exact: ``suspension_ctrl.engine.response.road_response(car, bump, v).extremes("xs_ddot").peak``,
   one call per speed (best of 3 loops);
 * (a) python-control ``forced_response`` on ``car.statespace()`` with a uniform grid of
   about 1 kHz that holds every knot (``dt = (0.15 m / v) / ceil((0.15 m / v) / 1 ms)``),
@@ -45,9 +45,9 @@ import scipy
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl.inputs import TrapezoidBump
-from suspension_ctrl.quarter_car import QC_OUTPUTS, QuarterCar
-from suspension_ctrl.road import road_response
+from suspension_ctrl.engine.response import road_response
+from suspension_ctrl.models.quarter_car import QC_OUTPUTS, QuarterCar
+from suspension_ctrl.roads.profiles import TrapezoidBump
 
 TWO_PI = 2.0 * math.pi
 CAR = QuarterCar.from_ratios(

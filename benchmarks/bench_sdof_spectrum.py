@@ -9,7 +9,7 @@ for the acceleration ``x''``, displacement ``x`` and relative displacement ``z``
 
 Three ways of computing them:
 
-* exact: ``suspension_ctrl.exact.normalised_peaks`` on the whole spectrum at once;
+* exact: ``suspension_ctrl.engine.closed_form.normalised_peaks`` on the whole spectrum at once;
 * competitor: one ``control.forced_response`` call per point on a uniform grid, peaks
   read as the largest ``|output|`` among the samples, step set by a convergence study
   run here (target: peak acceleration relative error <= 1e-3);
@@ -35,9 +35,8 @@ import scipy
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl.exact import normalised_peaks
-from suspension_ctrl.models import SDOF_OUTPUTS, sdof_statespace
-from suspension_ctrl.params import SDOF
+from suspension_ctrl.engine.closed_form import normalised_peaks
+from suspension_ctrl.models.sdof import SDOF, SDOF_OUTPUTS, sdof_statespace
 
 TWO_PI = 2.0 * math.pi
 QUANTITIES = ("acceleration", "displacement", "relative_displacement")

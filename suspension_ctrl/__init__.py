@@ -14,19 +14,18 @@ Quick use::
 
 Switching dampers (jounce/rebound, switched at the bump, piece-wise linear) are in
 :mod:`suspension_ctrl.hybrid`; the least peak acceleration any damper could achieve
-(limiting performance) in :mod:`suspension_ctrl.limit`.
+(limiting performance) in :mod:`suspension_ctrl.analysis.limit`.
 
 Normalised results use ``r = w/wn = tn/tp`` and divide accelerations by
 ``wn**2 hb`` and displacements by ``hb``; physical results are in SI units.
 The package never imports SymPy or matplotlib at import time.
 """
 
+from suspension_ctrl.analysis.spectra import ShockSpectrum, peaks_vs_speed, shock_spectrum
+from suspension_ctrl.engine.closed_form import Peaks, normalised_peaks, normalised_response
 from suspension_ctrl.errors import ParameterError, SimulationError
-from suspension_ctrl.exact import Peaks, normalised_peaks, normalised_response
-from suspension_ctrl.inputs import VersedSineBump
-from suspension_ctrl.models import sdof_statespace, sdof_transfer_function
-from suspension_ctrl.params import SDOF
-from suspension_ctrl.spectra import ShockSpectrum, peaks_vs_speed, shock_spectrum
+from suspension_ctrl.models.sdof import SDOF, sdof_statespace, sdof_transfer_function
+from suspension_ctrl.roads.profiles import VersedSineBump
 
 __version__ = "0.1.0"
 

@@ -10,7 +10,7 @@ prints one row per grid point with the keys ``model``, ``damper``, ``method``,
 
 ``LIST`` is ``a,b,c`` or ``start:stop:n`` (``n`` log-spaced points).
 ``--method short-bump|long-bump`` gives the same keys from the approximate laws of
-:mod:`suspension_ctrl.approximations` (without the primary/residual split);
+:mod:`suspension_ctrl.analysis.approximations` (without the primary/residual split);
 ``--method rk4-thesis`` reads the peaks off fixed-step RK4 samples.
 
 ``suspension-ctrl spectrum --model quarter-car --ratio LIST --zeta LIST
@@ -233,7 +233,7 @@ def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
             raise ParameterError(
                 f"`--method`: the quarter car has only the exact method, got {args.method}"
             )
-        from suspension_ctrl.quarter_car import quarter_car_spectrum
+        from suspension_ctrl.analysis.quarter_car import quarter_car_spectrum
 
         m = 0.1 if args.mass_ratio is None else args.mass_ratio
         k = 10.0 if args.stiffness_ratio is None else args.stiffness_ratio
@@ -244,11 +244,11 @@ def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
         if getattr(args, opt[2:].replace("-", "_")) is not None:
             raise ParameterError(f"`{opt}`: applies only to --model quarter-car")
     if args.method == "exact":
-        from suspension_ctrl.spectra import shock_spectrum
+        from suspension_ctrl.analysis.spectra import shock_spectrum
 
         return shock_spectrum(ratio, zeta).records()
     if args.method in ("short-bump", "long-bump"):
-        from suspension_ctrl.approximations import peaks
+        from suspension_ctrl.analysis.approximations import peaks
 
         rr, zz = np.meshgrid(ratio, zeta, indexing="ij")
         pk = peaks(rr, zz, args.method)
@@ -265,7 +265,7 @@ def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
             for i in range(ratio.size)
             for j in range(zeta.size)
         ]
-    from suspension_ctrl.simulate import rk4_thesis
+    from suspension_ctrl.engine.stepping import rk4_thesis
 
     rows = []
     for r in ratio:
@@ -334,7 +334,7 @@ def _bistate_rows(args: argparse.Namespace, ratio: np.ndarray, zeta: np.ndarray
 
 
 def _fit_damper(args: argparse.Namespace) -> dict[str, Any]:
-    from suspension_ctrl.rig import fit_records, parse_columns, read_rig_csv
+    from suspension_ctrl.measurements.rig import fit_records, parse_columns, read_rig_csv
 
     n = args.regions_per_side
     if n != "auto":
@@ -351,9 +351,9 @@ def _fit_damper(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _fit_ride(args: argparse.Namespace) -> dict[str, Any]:
-    from suspension_ctrl.inputs import parse_bump
-    from suspension_ctrl.ride import parse_columns, read_ride_csv
-    from suspension_ctrl.ride_fit import analyse_run, fit_ride
+    from suspension_ctrl.measurements.ride import parse_columns, read_ride_csv
+    from suspension_ctrl.measurements.ride_fit import analyse_run, fit_ride
+    from suspension_ctrl.roads.profiles import parse_bump
 
     bump = parse_bump(args.bump)
     if (args.speed is None) == (args.pulses_per_metre is None):
@@ -417,7 +417,7 @@ def _ride_fit_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def _limit_rows(args: argparse.Namespace) -> dict[str, Any]:
-    from suspension_ctrl.limit import normalised_limit
+    from suspension_ctrl.analysis.limit import normalised_limit
 
     _check("--ratio", np.array([args.ratio]), lambda a: a > 0, "> 0")
     _check("--rattle", np.array([args.rattle]), lambda a: a > 0, "> 0")
@@ -434,9 +434,9 @@ def _check(name: str, arr: np.ndarray, ok, rule: str) -> None:
 
 
 def _peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
-    from suspension_ctrl.inputs import VersedSineBump
-    from suspension_ctrl.params import SDOF
-    from suspension_ctrl.spectra import peaks_vs_speed
+    from suspension_ctrl.analysis.spectra import peaks_vs_speed
+    from suspension_ctrl.models.sdof import SDOF
+    from suspension_ctrl.roads.profiles import VersedSineBump
 
     for opt in ("mass", "stiffness", "height", "length"):
         _check(f"--{opt}", np.array([getattr(args, opt)]), lambda a: a > 0, "> 0")

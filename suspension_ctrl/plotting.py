@@ -11,7 +11,7 @@ from suspension_ctrl.errors import ParameterError
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from suspension_ctrl.spectra import ShockSpectrum
+    from suspension_ctrl.analysis.spectra import ShockSpectrum
 
 _AXIS_LABELS = {
     "ratio": r"frequency ratio $\omega/\omega_n = t_n/t_p$",
@@ -56,7 +56,7 @@ def plot_spectrum(
     Parameters
     ----------
     spectrum : ShockSpectrum
-        Result of :func:`suspension_ctrl.spectra.shock_spectrum`.
+        Result of :func:`suspension_ctrl.analysis.spectra.shock_spectrum`.
     quantity : str
         ``acceleration``, ``displacement``, ``relative_displacement``,
         ``relative_velocity``, or a force: ``spring_force``, ``damper_force``,

@@ -164,7 +164,7 @@ def expressions_source() -> str:
         HEADER.format(source="sdof.py", version=sp.__version__),
         '"""SymPy expressions of the SDOF closed forms, as strings for ``sympy.sympify``.',
         "",
-        "Use :mod:`suspension_ctrl.expressions` to get them as SymPy objects.",
+        "Use :mod:`suspension_ctrl.engine.expressions` to get them as SymPy objects.",
         '"""',
         "",
         *_srepr_table("BUMP", {g: sdof.bump_response(g) for g in sdof.BUMP_REGIMES}),

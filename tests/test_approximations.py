@@ -77,8 +77,8 @@ from hypothesis.extra import numpy as hnp
 from scipy.optimize import minimize_scalar
 
 from suspension_ctrl import ParameterError
-from suspension_ctrl import approximations as ap
 from suspension_ctrl._generated import approx_kernels
+from suspension_ctrl.analysis import approximations as ap
 from tests import reference
 
 sp = pytest.importorskip("sympy")

@@ -12,9 +12,9 @@ import sys
 import numpy as np
 import pytest
 
-from suspension_ctrl.damper_fit import DamperFit, fit_piecewise_linear
 from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.hybrid.dampers import JounceRebound, PiecewiseLinearDamper
+from suspension_ctrl.measurements.damper_fit import DamperFit, fit_piecewise_linear
 
 THESIS = PiecewiseLinearDamper.thesis_fitted()
 THESIS_B = np.array([-0.12, 0.0, 0.17])
@@ -220,7 +220,7 @@ def test_plot_labels_and_breakpoints(vel, noiseless_fit):
 
 def test_import_does_not_load_matplotlib_or_sympy():
     code = (
-        "import sys, suspension_ctrl.damper_fit; "
+        "import sys, suspension_ctrl.measurements.damper_fit; "
         "print(','.join(m for m in ('sympy', 'matplotlib') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -272,7 +272,7 @@ def test_auto_does_not_choose_a_fit_with_a_negative_slope():
     # heavy hysteresis (a soft series spring) lets a three-region fit place a tiny
     # region with a negative slope next to zero; "auto" must not return it
     from suspension_ctrl.hybrid import PiecewiseLinearDamper
-    from suspension_ctrl.rig import SeriesStiffness, fit_records, harmonic_test
+    from suspension_ctrl.measurements.rig import SeriesStiffness, fit_records, harmonic_test
 
     damper = PiecewiseLinearDamper.thesis_fitted()
     recs = [harmonic_test(damper, 0.03, f, hysteresis=SeriesStiffness(5e5))

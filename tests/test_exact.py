@@ -1,4 +1,4 @@
-"""Tests of :mod:`suspension_ctrl.exact` against answers it does not produce itself.
+"""Tests of :mod:`suspension_ctrl.engine.closed_form` against answers it does not produce itself.
 
 The independent answers are
 
@@ -25,8 +25,8 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
+from suspension_ctrl.engine.closed_form import normalised_peaks, normalised_response
 from suspension_ctrl.errors import ParameterError
-from suspension_ctrl.exact import normalised_peaks, normalised_response
 
 TWO_PI = 2.0 * math.pi
 ALL_QUANTITIES = (

@@ -19,12 +19,13 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl import exact, hybrid
+from suspension_ctrl import hybrid
+from suspension_ctrl.analysis.quarter_car import quarter_car_spectrum
 from suspension_ctrl.cli import main
+from suspension_ctrl.engine import closed_form
 from suspension_ctrl.errors import ParameterError, SimulationError
-from suspension_ctrl.inputs import VersedSineBump
-from suspension_ctrl.params import SDOF
-from suspension_ctrl.quarter_car import quarter_car_spectrum
+from suspension_ctrl.models.sdof import SDOF
+from suspension_ctrl.roads.profiles import VersedSineBump
 
 TWO_PI = 2.0 * math.pi
 RTOL, ATOL = 1e-11, 1e-13
@@ -261,7 +262,7 @@ def relative_errors(got, ref, names):
 @pytest.mark.parametrize("ratio", [0.3, 1.0, 3.0, 10.0, 30.0])
 @pytest.mark.parametrize("zeta", [0.05, 0.3, 0.9, 2.0])
 def test_alpha_one_is_the_linear_closed_form(ratio, zeta):
-    expected = exact.normalised_peaks(ratio, zeta)
+    expected = closed_form.normalised_peaks(ratio, zeta)
     plant = hybrid.sdof_plant()
     for damper in (hybrid.JounceRebound(zeta, 1.0), hybrid.SwitchedAtBump(zeta, 1.0)):
         peaks = hybrid.simulate(plant, damper, ratio).peaks
@@ -656,7 +657,7 @@ def test_bistate_spectrum_records_sdof():
                                                         for a in alphas]
     for row in rows:
         if row["alpha"] == 1.0:
-            expected = exact.normalised_peaks(row["ratio"], 0.3)
+            expected = closed_form.normalised_peaks(row["ratio"], 0.3)
             for q in ("acceleration", "displacement", "relative_displacement"):
                 assert row[f"peak_{q}"] == pytest.approx(float(expected[q].peak), rel=1e-12)
     # alpha = 0 at r = 10 against the reference integration
@@ -808,7 +809,7 @@ def test_rk4_thesis_is_close_but_sampled():
                                     hybrid.SwitchedAtBump(0.3, 0.0),
                                     hybrid.SwitchedAtBump(0.8, 0.25)])
 def test_no_bistate_damper_beats_the_limit(damper):
-    from suspension_ctrl import limit
+    from suspension_ctrl.analysis import limit
 
     ratio = 10.0
     peaks = hybrid.simulate(hybrid.sdof_plant(), damper, ratio).peaks
@@ -848,7 +849,7 @@ def test_hybrid_and_limit_import_neither_sympy_nor_matplotlib():
     import subprocess
     import sys
 
-    code = ("import sys, suspension_ctrl.hybrid, suspension_ctrl.limit; "
+    code = ("import sys, suspension_ctrl.hybrid, suspension_ctrl.analysis.limit; "
             "print(' '.join(m for m in ('sympy', 'matplotlib') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)

@@ -15,9 +15,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl.errors import ParameterError
-from suspension_ctrl.inputs import VersedSineBump
-from suspension_ctrl.limit import (
+from suspension_ctrl.analysis.limit import (
     BumpMotion,
     LimitResult,
     VelocityStep,
@@ -26,6 +24,8 @@ from suspension_ctrl.limit import (
     normalised_limit,
     plot_limit_curve,
 )
+from suspension_ctrl.errors import ParameterError
+from suspension_ctrl.roads.profiles import VersedSineBump
 
 UNIT_BUMP = BumpMotion(height=1.0, duration=1.0)
 
@@ -260,7 +260,7 @@ def test_plots():
 
 def test_import_is_light():
     code = (
-        "import sys, suspension_ctrl.limit; "
+        "import sys, suspension_ctrl.analysis.limit; "
         "print(','.join(m for m in ('sympy', 'matplotlib') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -1,11 +1,11 @@
-"""Tests of :mod:`suspension_ctrl.linear` (the exact engine for any LTI model).
+"""Tests of :mod:`suspension_ctrl.engine.modal` (the exact engine for any LTI model).
 
 Independent answers used here:
 
 * the SDOF written as ``x' = A x + B u`` in this file (states ``x``, ``x'``; inputs
   ``y``, ``y'``; ``x'' = -(x - y) - 2 zeta (x' - y')``), checked against the SDOF
   reference integration of :mod:`tests.reference` and the SDOF closed form of
-  :mod:`suspension_ctrl.exact` (generated from ``symbolic/``, not from ``linear``);
+  :mod:`suspension_ctrl.engine.closed_form` (generated from ``symbolic/``, not from ``linear``);
 * a DOP853 integration of the quarter car's equations of motion written here from
   ``ms xs'' = -ks (xs - xu) - cs (xs' - xu')``,
   ``mu xu'' = ks (xs - xu) + cs (xs' - xu') + kt (y - xu)`` (``rtol=1e-12``,
@@ -28,10 +28,10 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl import linear
+from suspension_ctrl.engine import modal
+from suspension_ctrl.engine.closed_form import normalised_peaks, normalised_response
 from suspension_ctrl.errors import SimulationError
-from suspension_ctrl.exact import normalised_peaks, normalised_response
-from suspension_ctrl.quarter_car import QuarterCar
+from suspension_ctrl.models.quarter_car import QuarterCar
 from tests import reference
 
 TWO_PI = 2.0 * math.pi
@@ -62,12 +62,12 @@ def sdof_matrices(zeta: float) -> tuple[np.ndarray, ...]:
     return a, b, c, d
 
 
-def sdof_modal(ratio, zeta) -> linear.ModalBumpResponse:
+def sdof_modal(ratio, zeta) -> modal.ModalBumpResponse:
     """Modal response of the SDOF at points ``(ratio[i], zeta[i])``."""
     ratio = np.atleast_1d(np.asarray(ratio, float))
     zeta = np.broadcast_to(np.asarray(zeta, float), ratio.shape)
     mats = [np.stack(x) for x in zip(*(sdof_matrices(z) for z in zeta), strict=True)]
-    return linear.modal_response(*mats, ratio)
+    return modal.modal_response(*mats, ratio)
 
 
 # --------------------------------------------------------------------------------------
@@ -84,7 +84,7 @@ def test_sdof_peaks_match_reference_integration():
     m = sdof_modal(rr, zz)
     worst = 0.0
     for j, q in enumerate(SDOF_OUTPUTS[:3]):
-        got = linear.output_extremes(m, j).peak
+        got = modal.output_extremes(m, j).peak
         for i in range(rr.size):
             want = reference.peak(q, float(rr[i]), float(zz[i]))
             err = abs(got[i] / want - 1.0)
@@ -134,7 +134,7 @@ def test_sdof_peaks_match_closed_form():
     m = sdof_modal(rr, zz)
     exact = normalised_peaks(rr, zz, SDOF_OUTPUTS)
     for j, q in enumerate(SDOF_OUTPUTS):
-        ext = linear.output_extremes(m, j)
+        ext = modal.output_extremes(m, j)
         want = exact[q]
         err = np.abs(ext.peak / want.peak - 1.0)
         i = int(np.argmax(err))
@@ -159,7 +159,7 @@ def test_sdof_peak_times_take_the_peak_value():
         "relative_velocity": "z_d",
     }
     for j, q in enumerate(SDOF_OUTPUTS):
-        ext = linear.output_extremes(m, j)
+        ext = modal.output_extremes(m, j)
         for i in range(rr.size):
             t = ext.peak_time[i]
             tau = t * rr[i] / TWO_PI
@@ -180,7 +180,7 @@ def test_critical_damping_has_no_modal_form(r):
 def test_critical_damping_expm_matches_closed_form(r):
     a, b, c, d = sdof_matrices(1.0)
     tau = np.concatenate([[-0.5], np.linspace(0.0, 1.0, 61), np.linspace(1.0, 1.0 + 3 * r, 61)])
-    got = linear.expm_response(a, b, c, d, r, TWO_PI * tau / r)
+    got = modal.expm_response(a, b, c, d, r, TWO_PI * tau / r)
     want = normalised_response(r, 1.0, tau)
     for j, name in enumerate(("x_dd", "x", "z", "x_d", "z_d")):
         scale = np.max(np.abs(want[name]))
@@ -193,9 +193,9 @@ def test_expm_matches_modal_form_for_diagonalisable_model():
     """The two evaluations of one (non-defective) model agree: quarter car, r = 3."""
     a, b, c, d = QuarterCar.from_ratios(zeta=0.3).matrices(normalised=True)
     theta = np.linspace(0.0, 6.0, 97)
-    m = linear.modal_response(a[None], b[None], c[None], d[None], np.array([3.0]))
-    got = linear.expm_response(a, b, c, d, 3.0, theta)
-    want = linear.response(m, theta)[0]
+    m = modal.modal_response(a[None], b[None], c[None], d[None], np.array([3.0]))
+    got = modal.expm_response(a, b, c, d, 3.0, theta)
+    want = modal.response(m, theta)[0]
     for j in range(c.shape[0]):
         scale = np.max(np.abs(want[j]))
         assert np.max(np.abs(got[j] - want[j])) <= 1e-10 * scale, j
@@ -306,7 +306,7 @@ def qc_reference(
 def qc_modal(r: float, zeta: float, mass_ratio: float = 0.1, stiffness_ratio: float = 10.0):
     car = QuarterCar.from_ratios(zeta=zeta, mass_ratio=mass_ratio, stiffness_ratio=stiffness_ratio)
     a, b, c, d = car.matrices(normalised=True)
-    return linear.modal_response(a[None], b[None], c[None], d[None], np.array([r]))
+    return modal.modal_response(a[None], b[None], c[None], d[None], np.array([r]))
 
 
 QC_CASES = [(0.3, 0.2), (1.0, 0.05), (1.0, 0.4), (3.0, 1.0), (11.0, 0.2), (40.0, 0.3)]
@@ -318,7 +318,7 @@ def test_quarter_car_response_matches_integration(r, zeta):
     theta = np.concatenate(
         [[-1.0, -1e-9], np.linspace(0.0, ref.end, 301), np.linspace(ref.end, ref.stop, 801)[1:]]
     )
-    got = linear.response(qc_modal(r, zeta), theta)[0]
+    got = modal.response(qc_modal(r, zeta), theta)[0]
     want = ref.outputs(theta)
     assert got.shape == want.shape == (9, theta.size)
     for j in range(9):
@@ -335,12 +335,12 @@ def test_response_is_vectorised_over_points():
     a, b, c, d = (np.stack(x) for x in zip(*mats, strict=True))
     ratio = np.array([r for r, _ in cases])
     theta = np.linspace(-0.5, 20.0, 400)
-    together = linear.response(linear.modal_response(a, b, c, d, ratio), theta)
-    ext = linear.output_extremes(linear.modal_response(a, b, c, d, ratio), 2)
+    together = modal.response(modal.modal_response(a, b, c, d, ratio), theta)
+    ext = modal.output_extremes(modal.modal_response(a, b, c, d, ratio), 2)
     for i, (r, z) in enumerate(cases):
-        alone = linear.response(qc_modal(r, z), theta)[0]
+        alone = modal.response(qc_modal(r, z), theta)[0]
         np.testing.assert_allclose(together[i], alone, rtol=1e-13, atol=1e-13)
-        one = linear.output_extremes(qc_modal(r, z), 2)
+        one = modal.output_extremes(qc_modal(r, z), 2)
         assert ext.peak[i] == pytest.approx(one.peak[0], rel=1e-13)
 
 
@@ -354,10 +354,10 @@ def test_output_extremes_quarter_car(r, zeta):
     theta = np.concatenate(
         [np.linspace(0.0, ref.end, 20001), np.linspace(ref.end, ref.stop, 40001)[1:]]
     )
-    hist = linear.response(m, theta)[0]
+    hist = modal.response(m, theta)[0]
     on = theta <= ref.end
     for j in range(9):
-        ext = linear.output_extremes(m, j)
+        ext = modal.output_extremes(m, j)
         q = hist[j]
         scale = float(ext.peak[0])
         # bounds the exact engine's own dense sample
@@ -415,7 +415,7 @@ def test_undamped_residual_amplitude(r):
     amplitude = math.hypot(z1, v1)
     m = sdof_modal([r], [0.0])
     for j, q in enumerate(SDOF_OUTPUTS):
-        ext = linear.output_extremes(m, j)
+        ext = modal.output_extremes(m, j)
         assert ext.residual[0] == pytest.approx(amplitude, rel=1e-9), q
         assert ext.residual_max[0] == pytest.approx(amplitude, rel=1e-9), q
         assert ext.residual_min[0] == pytest.approx(-amplitude, rel=1e-9), q
@@ -428,7 +428,7 @@ def test_undamped_no_residual_after_whole_periods(n):
     # r = 1/n: the bump lasts n natural periods and leaves the SDOF at rest
     m = sdof_modal([1.0 / n], [0.0])
     for j in range(5):
-        ext = linear.output_extremes(m, j)
+        ext = modal.output_extremes(m, j)
         assert ext.residual[0] <= 1e-12 * ext.primary[0]
 
 
@@ -449,7 +449,7 @@ def test_undamped_quarter_car_residual_bounds_long_sample():
     _, vec = np.linalg.eig(a)
     coef = np.linalg.solve(vec, ref.on.y[:, -1])  # modal amplitudes at the bump's end
     for j in (0, 2, 6, 8):
-        ext = linear.output_extremes(m, j)
+        ext = modal.output_extremes(m, j)
         assert ext.residual_max[0] >= want[j].max() * (1 - 1e-9), j
         assert ext.residual_min[0] <= want[j].min() * (1 - 1e-9), j
         # the supremum is the sum of the modes' amplitudes, from the independent

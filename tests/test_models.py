@@ -1,4 +1,4 @@
-"""Tests of :mod:`suspension_ctrl.models` and :mod:`suspension_ctrl.simulate`.
+"""Tests of :mod:`suspension_ctrl.models.sdof` and :mod:`suspension_ctrl.engine.stepping`.
 
 Independent answers: the SDOF's characteristic polynomial ``m s^2 + c s + k`` and its
 transmissibility ``(c s + k) / (m s^2 + c s + k)`` written out here; the RK4 stability
@@ -15,12 +15,11 @@ import control
 import numpy as np
 import pytest
 
+from suspension_ctrl.engine.closed_form import normalised_peaks, normalised_response
+from suspension_ctrl.engine.stepping import forced_response, rk4_thesis, solve_ivp_response
 from suspension_ctrl.errors import ParameterError, SimulationError
-from suspension_ctrl.exact import normalised_peaks, normalised_response
-from suspension_ctrl.inputs import VersedSineBump
-from suspension_ctrl.models import sdof_statespace, sdof_transfer_function
-from suspension_ctrl.params import SDOF
-from suspension_ctrl.simulate import forced_response, rk4_thesis, solve_ivp_response
+from suspension_ctrl.models.sdof import SDOF, sdof_statespace, sdof_transfer_function
+from suspension_ctrl.roads.profiles import VersedSineBump
 
 # (mass [kg], stiffness [N/m], damping [N s/m]): underdamped car-like, undamped,
 # critically damped (c^2 = 4 k m) and overdamped.

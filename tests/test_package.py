@@ -44,8 +44,8 @@ def test_public_functions_of_the_submodules_document_their_parameters():
     import importlib
 
     missing = []
-    for mod in ("suspension_ctrl.hybrid", "suspension_ctrl.limit", "suspension_ctrl.rig",
-                "suspension_ctrl.damper_fit"):
+    for mod in ("suspension_ctrl.hybrid", "suspension_ctrl.analysis.limit",
+                "suspension_ctrl.measurements.rig", "suspension_ctrl.measurements.damper_fit"):
         module = importlib.import_module(mod)
         for name, obj in _public(module):
             if not inspect.isfunction(obj):

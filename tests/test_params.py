@@ -1,4 +1,4 @@
-"""Tests of :mod:`suspension_ctrl.params` (SDOF) and :mod:`suspension_ctrl.inputs` (bump).
+"""Tests of :mod:`suspension_ctrl.models.sdof` (SDOF), :mod:`suspension_ctrl.roads.profiles` (bump).
 
 Independent answers: the textbook relations ``wn = sqrt(k/m)``, ``zeta = c / (2 sqrt(k
 m))``, ``wn = 2 pi fn``, ``tp = L / v``, ``w = 2 pi v / L`` written out here, the
@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from suspension_ctrl.errors import ParameterError
-from suspension_ctrl.inputs import VersedSineBump
-from suspension_ctrl.params import SDOF
+from suspension_ctrl.models.sdof import SDOF
+from suspension_ctrl.roads.profiles import VersedSineBump
 
 PHYSICAL = [
     (300.0, 1.7e4, 1.36e3),

@@ -1,4 +1,4 @@
-"""Tests of :mod:`suspension_ctrl.quarter_car` against answers it does not produce itself.
+"""Tests of :mod:`suspension_ctrl.models.quarter_car` against answers it does not produce itself.
 
 Independent answers used here:
 
@@ -26,12 +26,18 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl import linear
+from suspension_ctrl.analysis.quarter_car import (
+    lift_off_speed,
+    normalised_response,
+    quarter_car_spectrum,
+    tyre_contact,
+)
 from suspension_ctrl.cli import main
+from suspension_ctrl.engine import modal
+from suspension_ctrl.engine.closed_form import normalised_peaks
 from suspension_ctrl.errors import ParameterError
-from suspension_ctrl.exact import normalised_peaks
-from suspension_ctrl.inputs import VersedSineBump
-from suspension_ctrl.quarter_car import QuarterCar, quarter_car_spectrum
+from suspension_ctrl.models.quarter_car import QuarterCar
+from suspension_ctrl.roads.profiles import VersedSineBump
 
 TWO_PI = 2.0 * math.pi
 G = 9.80665
@@ -388,7 +394,7 @@ def test_exact_against_forced_response(speed):
     tp = BUMP.length / speed
     r = BUMP.frequency(speed) / wn
     a, b, c, d = car.matrices(normalised=True)
-    m = linear.modal_response(a[None], b[None], c[None], d[None], np.array([r]))
+    m = modal.modal_response(a[None], b[None], c[None], d[None], np.array([r]))
     h = BUMP.height
     scale = h * np.array([1, wn, wn**2, 1, wn, wn**2, 1, 1, car.tyre_stiffness])
     errors, richardson, previous = [], [], None
@@ -397,7 +403,7 @@ def test_exact_against_forced_response(speed):
         t = np.arange(0, n * math.ceil((tp + 1.5) / tp) + 1) * dt  # the bump's end a node
         y = BUMP.displacement(t, speed)[0]
         res = control.forced_response(sys, t, y)
-        exact = linear.response(m, wn * t)[0] * scale[:, None]
+        exact = modal.response(m, wn * t)[0] * scale[:, None]
         size = np.max(np.abs(exact), axis=1)
         errors.append(np.max(np.abs(res.outputs - exact), axis=1) / size)
         if previous is not None:
@@ -432,13 +438,13 @@ def test_energy_balance(r, zeta):
     ms, mu, ks, cs, kt = normalised_parameters(zeta, 0.1, 10.0)
     car = QuarterCar.from_ratios(zeta=zeta)
     a, b, c, d = car.matrices(normalised=True)
-    m = linear.modal_response(a[None], b[None], c[None], d[None], np.array([r]))
+    m = modal.modal_response(a[None], b[None], c[None], d[None], np.array([r]))
     end = TWO_PI / r
     fast = math.sqrt((ks + kt) / mu)
     later = end + 7.0
 
     def histories(theta):
-        q = linear.response(m, theta)[0]
+        q = modal.response(m, theta)[0]
         return q[1], q[4], q[6], q[8]  # xs', xu', xs - xu, y - xu (tyre force / kt)
 
     def stored(theta):
@@ -470,7 +476,7 @@ def test_normalised_response_matches_integration(r, zeta):
     """``QuarterCar.normalised_response`` at ``tau = t/tp``, shape kept, vs the integration."""
     ref = normalised_reference(r, zeta)
     tau = np.linspace(-0.1, ref.stop * r / TWO_PI, 600).reshape(20, 30)
-    got = QuarterCar.from_ratios(zeta=zeta).normalised_response(r, tau)
+    got = normalised_response(QuarterCar.from_ratios(zeta=zeta), r, tau)
     want = ref.outputs(TWO_PI * tau.ravel() / r)
     want[8] /= ref.kt  # tyre force over kt hb
     assert list(got) == OUTPUTS
@@ -521,7 +527,7 @@ def si_reference(speed: float) -> Reference:
 @pytest.mark.parametrize("speed", [1.0, 2.0, 3.0, 8.0, 20.0])
 def test_tyre_contact_matches_integration(speed):
     car = QuarterCar.from_ratios(**THESIS)
-    ds = car.tyre_contact(BUMP, [speed])
+    ds = tyre_contact(car, BUMP, [speed])
     static = (car.sprung_mass + car.unsprung_mass) * G
     assert ds.attrs["static_load"] == pytest.approx(static, rel=1e-15)
     ref = si_reference(speed)
@@ -537,9 +543,9 @@ def test_tyre_contact_matches_integration(speed):
 def test_lift_off_speed():
     car = QuarterCar.from_ratios(**THESIS)
     static = (car.sprung_mass + car.unsprung_mass) * G
-    v = car.lift_off_speed(BUMP)
+    v = lift_off_speed(car, BUMP)
     assert 0.1 < v < 60.0
-    ds = car.tyre_contact(BUMP, [v, 0.99 * v])
+    ds = tyre_contact(car, BUMP, [v, 0.99 * v])
     f_at, f_below = ds["min_contact_force"].values
     assert abs(f_at) < 1e-6 * static
     assert f_below > 0 and not bool(ds["lift_off"].values[1])
@@ -552,13 +558,13 @@ def test_lift_off_speed():
         assert static + Reference(si(car), BUMP.height, BUMP.frequency(s)).minimum(8) > 0, s
     assert static + Reference(si(car), BUMP.height, BUMP.frequency(1.01 * v)).minimum(8) < 0
     # and it is the lowest such speed: no lift-off anywhere below (dense scan)
-    low = car.tyre_contact(BUMP, np.geomspace(0.1, 0.9999 * v, 3000))
+    low = tyre_contact(car, BUMP, np.geomspace(0.1, 0.9999 * v, 3000))
     assert not low["lift_off"].values.any()
 
 
 def test_no_lift_off_on_a_small_bump():
     car = QuarterCar.from_ratios(**THESIS)
-    assert math.isnan(car.lift_off_speed(VersedSineBump(height=1e-4, length=0.45)))
+    assert math.isnan(lift_off_speed(car, VersedSineBump(height=1e-4, length=0.45)))
 
 
 # --------------------------------------------------------------------------------------

@@ -77,10 +77,10 @@ def test_rk4_at_a_tenth_of_the_passage_is_unstable_exactly_where_its_region_ends
     """The reference's RK4 (step tp/10): bounded where |R(lambda h)| <= 1 for every mode."""
     import numpy as np
 
-    from suspension_ctrl.inputs import TrapezoidBump
-    from suspension_ctrl.quarter_car import QuarterCar
-    from suspension_ctrl.report_ride import rk4_peaks
-    from suspension_ctrl.road import road_response
+    from suspension_ctrl.engine.response import road_response
+    from suspension_ctrl.models.quarter_car import QuarterCar
+    from suspension_ctrl.report.ride import rk4_peaks
+    from suspension_ctrl.roads.profiles import TrapezoidBump
 
     car = QuarterCar.from_frequencies(body_frequency=1.4, wheel_hop_frequency=11.0,
                                       zeta=0.33, mass_ratio=0.114)

@@ -1,6 +1,6 @@
 """Measured ride: per-run analysis, the model fit and the fit-ride command line.
 
-Records are synthesised by the example's script (``examples/ride/make_ride_data.py``)
+Records are synthesised by the example's script (``suspension_ctrl/data/make_ride_data.py``)
 from quarter cars with known parameters, exactly (:func:`road_response`, itself tested
 against python-control and DOP853 in ``test_road.py``); the pipeline must give those
 parameters back. The exact modes of those cars come from numpy's eigenvalues of the
@@ -10,7 +10,6 @@ state matrix, written out here.
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import json
 import math
 from pathlib import Path
@@ -19,28 +18,21 @@ import numpy as np
 import pytest
 
 from suspension_ctrl.cli import main
+from suspension_ctrl.data import example_path, make_ride_data
+from suspension_ctrl.engine.response import road_response
 from suspension_ctrl.errors import ParameterError
-from suspension_ctrl.inputs import TrapezoidBump
-from suspension_ctrl.params import SDOF
-from suspension_ctrl.quarter_car import QuarterCar
-from suspension_ctrl.ride import CHANNELS, RideRecord, read_ride_csv
-from suspension_ctrl.ride_fit import _match_modes, analyse_run, fit_ride
-from suspension_ctrl.road import road_response
+from suspension_ctrl.measurements.ride import CHANNELS, RideRecord, read_ride_csv
+from suspension_ctrl.measurements.ride_fit import _match_modes, analyse_run, fit_ride
+from suspension_ctrl.models.quarter_car import QuarterCar
+from suspension_ctrl.models.sdof import SDOF
+from suspension_ctrl.roads.profiles import TrapezoidBump
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "ride"
+EXAMPLE = example_path("ride")
 FILES = sorted(EXAMPLE.glob("ride_*kmh.csv"))
 NAMES = ("body_frequency_hz", "damping_ratio", "wheel_hop_frequency_hz", "mass_ratio")
 
 
-def _load_script():
-    spec = importlib.util.spec_from_file_location("make_ride_data",
-                                                  EXAMPLE / "make_ride_data.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-MK = _load_script()
+MK = make_ride_data
 
 
 def _truth(axle: str) -> np.ndarray:

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from scipy.signal import butter, sosfilt
 
-from suspension_ctrl import ride
 from suspension_ctrl.errors import ParameterError
-from suspension_ctrl.ride import (
+from suspension_ctrl.measurements import ride
+from suspension_ctrl.measurements.ride import (
     CHANNELS,
     G,
     RideRecord,
@@ -123,7 +123,7 @@ def test_plot_labels_and_import_does_not_load_matplotlib():
     ax2 = rec.plot(axle="rear")
     assert [ln.get_label() for ln in ax2.get_lines()] == ["rear body", "rear axle"]
     plt.close("all")
-    code = "import sys, suspension_ctrl.ride; print('matplotlib' in sys.modules)"
+    code = "import sys, suspension_ctrl.measurements.ride; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"

@@ -3,16 +3,15 @@
 import hashlib
 import json
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from suspension_ctrl import hybrid
 from suspension_ctrl.cli import main
+from suspension_ctrl.data import example_path
 from suspension_ctrl.errors import ParameterError
-from suspension_ctrl.rig import (
+from suspension_ctrl.measurements.rig import (
     Lag,
     SeriesStiffness,
     fit_records,
@@ -21,7 +20,7 @@ from suspension_ctrl.rig import (
     velocity_from_displacement,
 )
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "rig"
+EXAMPLE = example_path("rig")
 THESIS_BREAKS = np.array([-0.12, 0.0, 0.17])
 THESIS_SLOPES = np.array([400.0, 1900.0, 5100.0, 1500.0])
 
@@ -193,11 +192,8 @@ def test_missing_file():
 
 
 def test_example_records_are_what_the_script_writes(tmp_path):
-    sys.path.insert(0, str(EXAMPLE))
-    try:
-        import make_rig_data
-    finally:
-        sys.path.remove(str(EXAMPLE))
+    from suspension_ctrl.data import make_rig_data
+
     written = make_rig_data.write(tmp_path)
     assert len(written) == 4
     for path in written:
@@ -252,7 +248,7 @@ def test_fitted_damper_behaves_as_one_built_by_hand():
     fit = fit_records(_example_records(), regions_per_side=2)
     by_hand = hybrid.PiecewiseLinearDamper(tuple(fit.breakpoints), tuple(fit.coefficients))
     car = hybrid_sdof()
-    from suspension_ctrl.inputs import VersedSineBump
+    from suspension_ctrl.roads.profiles import VersedSineBump
 
     bump = VersedSineBump(0.06, 0.45)
     a = hybrid.bump_response(car, fit.damper, bump, 3.0)
@@ -262,7 +258,7 @@ def test_fitted_damper_behaves_as_one_built_by_hand():
 
 
 def hybrid_sdof():
-    from suspension_ctrl.params import SDOF
+    from suspension_ctrl.models.sdof import SDOF
 
     return SDOF.from_physical(300.0, 2.0e4, 0.0)
 

@@ -1,4 +1,4 @@
-"""Tests of :mod:`suspension_ctrl.road` against answers it does not produce itself.
+"""Tests of :mod:`suspension_ctrl.engine.response` against answers it does not produce itself.
 
 Independent answers used here:
 
@@ -14,7 +14,7 @@ Independent answers used here:
 * SymPy's closed form of the SDOF ``m x'' = c (y' - x') + k (y - x)`` under a ramp
   ``y = s t``, superposed for a ramp up to a plateau and evaluated with mpmath at 30
   digits;
-* the exact versed-sine engine (:mod:`suspension_ctrl.linear`) as the limit of finely
+* the exact versed-sine engine (:mod:`suspension_ctrl.engine.modal`) as the limit of finely
   sampled profiles, with the error of linear interpolation falling as ``N^-2``;
 * rest at the road's final height, Newton's second law and the momentum balance of the
   whole car, linearity in the height and the invariance under ``(v, L) -> (2 v, 2 L)``.
@@ -34,12 +34,11 @@ import sympy as sp
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import minimize_scalar
 
+from suspension_ctrl.engine.response import Extremes, PiecewiseLinearResponse, road_response
 from suspension_ctrl.errors import ParameterError, SimulationError
-from suspension_ctrl.inputs import SampledProfile, TrapezoidBump, VersedSineBump, parse_bump
-from suspension_ctrl.models import SDOF_OUTPUTS
-from suspension_ctrl.params import SDOF
-from suspension_ctrl.quarter_car import QC_OUTPUTS, QuarterCar
-from suspension_ctrl.road import Extremes, PiecewiseLinearResponse, road_response
+from suspension_ctrl.models.quarter_car import QC_OUTPUTS, QuarterCar
+from suspension_ctrl.models.sdof import SDOF, SDOF_OUTPUTS
+from suspension_ctrl.roads.profiles import SampledProfile, TrapezoidBump, VersedSineBump, parse_bump
 
 TWO_PI = 2.0 * math.pi
 

@@ -305,10 +305,10 @@ def test_bump_kernel_near_undamped_resonance(r, zeta):
 
 @pytest.mark.parametrize(("r", "zeta"), NEAR_RESONANCE_DAMPED, ids=_ids(NEAR_RESONANCE_DAMPED))
 def test_evaluator_near_damped_resonance(r, zeta):
-    from suspension_ctrl import exact
+    from suspension_ctrl.engine import closed_form
 
     def evaluate(tau, r, zeta):
-        return exact._bump_eval(np.asarray(tau, float), r, zeta)
+        return closed_form._bump_eval(np.asarray(tau, float), r, zeta)
 
     _check_bump(r, zeta, NEAR_RESONANCE_TOL, kernel=evaluate)
 

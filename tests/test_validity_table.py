@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from suspension_ctrl import approximations as ap
+from suspension_ctrl.analysis import approximations as ap
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,7 @@
 
 """SymPy expressions of the SDOF closed forms, as strings for ``sympy.sympify``.
 
-Use :mod:`suspension_ctrl.expressions` to get them as SymPy objects.
+Use :mod:`suspension_ctrl.engine.expressions` to get them as SymPy objects.
 """
 
 BUMP = {

@@ -7,8 +7,8 @@ Quick use (normalised SDOF, damper coefficients as damping ratios)::
     res = hybrid.simulate(hybrid.sdof_plant(), hybrid.JounceRebound(0.3, alpha=0.5), 10.0)
     res.peaks["acceleration"], res.switch_times, res.modes
 
-Physical models (:class:`~suspension_ctrl.params.SDOF`,
-:class:`~suspension_ctrl.quarter_car.QuarterCar`) with dampers in SI units go through
+Physical models (:class:`~suspension_ctrl.models.sdof.SDOF`,
+:class:`~suspension_ctrl.models.quarter_car.QuarterCar`) with dampers in SI units go through
 :func:`bump_response`; sweeps through :func:`bistate_spectrum` (the SDOF's are solved
 for all points at once by :mod:`suspension_ctrl.hybrid.sdof_sweep`).
 

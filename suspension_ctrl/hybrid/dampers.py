@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from suspension_ctrl import _validate as v
+from suspension_ctrl import validation as v
 from suspension_ctrl.errors import ParameterError
 
 PHASES = ("during", "after")

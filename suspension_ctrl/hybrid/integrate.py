@@ -31,7 +31,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from suspension_ctrl import _validate as v
+from suspension_ctrl import validation as v
+from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.errors import ParameterError, SimulationError
 from suspension_ctrl.hybrid.dampers import (
     PHASES,
@@ -46,7 +47,6 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.axes import Axes
 
-TWO_PI = 2.0 * math.pi
 _SAMPLES_PER_PERIOD = 12
 _CHUNK = 96
 _SUBDIVIDE = 8
@@ -449,7 +449,7 @@ def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0,
 def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
               d1: np.ndarray, t0: float) -> None:
     """Update the running extremes with the segment's values on ``[tau[0], tau[-1]]``."""
-    from suspension_ctrl._roots import bracketed_newton
+    from suspension_ctrl.roots import bracketed_newton, cubic_max
 
     q, dq = vals[1:], d1[1:]
     p = q.shape[0]
@@ -510,7 +510,7 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
         da, db = sgn * dq[rr, cc], sgn * dq[rr, cc + 1]
         ca, cb = sgn * d2[rr, cc], sgn * d2[rr, cc + 1]
         w3, hh = m3[rr, cc], h[cc]
-        top = np.minimum(_cubic_max(qa, da, ca, w3, hh), _cubic_max(qb, -db, cb, w3, hh))
+        top = np.minimum(cubic_max(qa, da, ca, w3, hh), cubic_max(qb, -db, cb, w3, hh))
         keep[cc[top > sgn * best[rr] + noise[rr, 0]]] = True
     doubt = np.flatnonzero(keep)
     if doubt.size == 0 or (tb[0] - ta[0]) < 1e-9 * max(abs(tau[-1]), 1.0):
@@ -525,23 +525,6 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
         sub = np.linspace(tau[i], tau[i + 1], _SUBDIVIDE + 1)
         _extremes(run, phase_i, seg, sub, seg.values(sub, 0), seg.values(sub, 1), t0)
 
-
-def _cubic_max(q0: np.ndarray, d: np.ndarray, c: np.ndarray, m3: np.ndarray,
-               h: np.ndarray) -> np.ndarray:
-    """``max`` over ``0 <= s <= h`` of ``q0 + d s + c s^2/2 + m3 s^3/6`` (``m3 >= 0``)."""
-    def f(x):
-        return q0 + x * (d + x * (0.5 * c + x * m3 / 6.0))
-
-    best = np.maximum(q0, f(h))
-    disc = c * c - 2.0 * m3 * d
-    ok = disc >= 0
-    root = np.sqrt(np.where(ok, disc, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for sgn in (-1.0, 1.0):
-            x = np.where(m3 > 0, (-c + sgn * root) / m3, np.where(c != 0, -d / c, 0.0))
-            inside = ok & (x > 0) & (x < h) & np.isfinite(x)
-            best = np.where(inside, np.maximum(best, f(np.where(inside, x, 0.0))), best)
-    return best
 
 
 def _grid(seg, a: float, b: float) -> np.ndarray:

@@ -16,12 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from suspension_ctrl import _validate as v
+from suspension_ctrl import validation as v
+from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.errors import ParameterError, SimulationError
 from suspension_ctrl.hybrid.dampers import Damper, ForceLaw
 from suspension_ctrl.hybrid.plants import Plant
-
-TWO_PI = 2.0 * math.pi
 
 
 def _input(r: float, theta: float, on: bool) -> np.ndarray:

@@ -5,7 +5,7 @@ A plant is the linear model without its damper, plus where the damper acts:
     x' = A x + Bu u - e f,      v = g x + h u,      q = C x + D u + cf f
 
 with the bump input ``u = (y, y', y'')`` and the damper force ``f(v)``. Everything is
-normalised as in :mod:`suspension_ctrl.linear`: time ``theta = wn t`` with the linear
+normalised as in :mod:`suspension_ctrl.engine.modal`: time ``theta = wn t`` with the linear
 system's reference frequency ``wn``, bump height ``hb = 1``, and during the bump ``y =
 (1 - cos(r theta))/2`` for ``0 <= theta <= 2 pi / r``. Damper coefficients are in units
 of the plant's critical coefficient ``c_c`` (so they are damping ratios), velocities
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from suspension_ctrl import _validate as v
+from suspension_ctrl import validation as v
 
 
 @dataclass(frozen=True)
@@ -105,7 +105,7 @@ def sdof_plant() -> Plant:
                  np.eye(2), 2.0, {})
 
 
-#: Quarter-car outputs, as :data:`suspension_ctrl.quarter_car.QC_OUTPUTS`, plus the
+#: Quarter-car outputs, as :data:`suspension_ctrl.models.quarter_car.QC_OUTPUTS`, plus the
 #: damper force over ``ms wn1^2 hb``.
 def quarter_car_plant(mass_ratio: float = 0.1, stiffness_ratio: float = 10.0) -> Plant:
     """The normalised quarter car (``ms = 1``, ``wn1 = 1``), damper between the masses.
@@ -121,11 +121,11 @@ def quarter_car_plant(mass_ratio: float = 0.1, stiffness_ratio: float = 10.0) ->
     -----
     The time unit is ``1 / wn1`` with the bounce estimate ``wn1**2 = ks kt / ((ks + kt)
     ms)`` (eq. 3.19) and the critical coefficient ``c_c = 2 sqrt(ks ms)`` of eq. 3.20,
-    as in :func:`suspension_ctrl.quarter_car.QuarterCar.from_ratios`; outputs are
-    :data:`suspension_ctrl.quarter_car.QC_OUTPUTS` (tyre force over ``kt hb``) and the
+    as in :func:`suspension_ctrl.models.quarter_car.QuarterCar.from_ratios`; outputs are
+    :data:`suspension_ctrl.models.quarter_car.QC_OUTPUTS` (tyre force over ``kt hb``) and the
     damper force over ``ms wn1^2 hb``.
     """
-    from suspension_ctrl.quarter_car import QC_OUTPUTS, QuarterCar
+    from suspension_ctrl.models.quarter_car import QC_OUTPUTS, QuarterCar
 
     mr = v.positive_scalar("mass_ratio", mass_ratio)
     kr = v.positive_scalar("stiffness_ratio", stiffness_ratio)

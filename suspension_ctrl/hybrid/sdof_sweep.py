@@ -23,13 +23,11 @@ unresolved interval, resonance of an undamped state with the bump) is handed to
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from suspension_ctrl._roots import bracketed_newton
+from suspension_ctrl.constants import TWO_PI
+from suspension_ctrl.roots import bracketed_newton, cubic_max
 
-TWO_PI = 2.0 * math.pi
 OUTPUTS = ("acceleration", "displacement", "relative_displacement", "relative_velocity")
 _PER_PERIOD = 12
 _WINDOW = 24
@@ -415,10 +413,9 @@ def _interior(seg, vmax, vmin, tmax, tmin, ph, i, qv, qd, tt, t0, valid, zt,
     g = i[pnt]
     best_hi = np.maximum(vmax[0, o, g], vmax[1, o, g])
     best_lo = np.minimum(vmin[0, o, g], vmin[1, o, g])
-    from suspension_ctrl.hybrid.integrate import _cubic_max
 
-    top = np.minimum(_cubic_max(qa, da, q2a, m3, w), _cubic_max(qb, -db, q2b, m3, w))
-    bot = -np.minimum(_cubic_max(-qa, -da, -q2a, m3, w), _cubic_max(-qb, db, -q2b, m3, w))
+    top = np.minimum(cubic_max(qa, da, q2a, m3, w), cubic_max(qb, -db, q2b, m3, w))
+    bot = -np.minimum(cubic_max(-qa, -da, -q2a, m3, w), cubic_max(-qb, db, -q2b, m3, w))
     doubt = np.flatnonzero((top > best_hi + noise) | (bot < best_lo - noise))
     if not doubt.size:
         return bad

@@ -1,7 +1,7 @@
 """Physical models with switching dampers, and bi-state shock response spectra.
 
-:func:`bump_response` takes an :class:`~suspension_ctrl.params.SDOF` or a
-:class:`~suspension_ctrl.quarter_car.QuarterCar` in SI units with a damper in SI units
+:func:`bump_response` takes an :class:`~suspension_ctrl.models.sdof.SDOF` or a
+:class:`~suspension_ctrl.models.quarter_car.QuarterCar` in SI units with a damper in SI units
 (N s/m, m/s, N) and returns the exact response in SI units (time in seconds). The
 model's own damping is replaced by the damper.
 
@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from suspension_ctrl import _validate as v
+from suspension_ctrl import validation as v
+from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.hybrid.dampers import (
     Damper,
@@ -31,14 +32,13 @@ from suspension_ctrl.hybrid.dampers import (
 )
 from suspension_ctrl.hybrid.integrate import RATIO_RANGE, HybridResponse, simulate
 from suspension_ctrl.hybrid.plants import Plant, quarter_car_plant, sdof_plant
-from suspension_ctrl.inputs import VersedSineBump
-from suspension_ctrl.params import SDOF
+from suspension_ctrl.models.sdof import SDOF
+from suspension_ctrl.roads.profiles import VersedSineBump
 
 if TYPE_CHECKING:
-    from suspension_ctrl.quarter_car import QuarterCar
-    from suspension_ctrl.spectra import ShockSpectrum
+    from suspension_ctrl.analysis.spectra import ShockSpectrum
+    from suspension_ctrl.models.quarter_car import QuarterCar
 
-TWO_PI = 2.0 * math.pi
 
 #: Damper kinds of :func:`bistate_spectrum` (and the command line's ``--damper``).
 DAMPER_KINDS = ("linear", "jounce-rebound", "switched")
@@ -69,7 +69,7 @@ def _normalised_damper(damper: Damper, cc: float, vel: float, disp: float, wn: f
 
 def _model(system: SDOF | QuarterCar) -> tuple[Plant, float, float, dict[str, float]]:
     """Normalised plant, ``wn``, critical coefficient and the output scales per ``hb``."""
-    from suspension_ctrl.quarter_car import QuarterCar
+    from suspension_ctrl.models.quarter_car import QuarterCar
 
     if isinstance(system, SDOF):
         wn, m = system.wn, system.mass
@@ -246,12 +246,12 @@ def bistate_spectrum(
     """
     import xarray as xr
 
-    from suspension_ctrl.spectra import ShockSpectrum, _as_grid
+    from suspension_ctrl.analysis.spectra import ShockSpectrum
 
-    r = _as_grid("ratio", ratio, v.positive)
+    r = v.grid("ratio", ratio, v.positive)
     v.within("ratio", r, *RATIO_RANGE)
-    z = _as_grid("zeta", zeta, v.nonnegative)
-    a = _as_grid("alpha", alpha, v.nonnegative)
+    z = v.grid("zeta", zeta, v.nonnegative)
+    a = v.grid("alpha", alpha, v.nonnegative)
     if damper not in DAMPER_KINDS:
         raise ParameterError(f"`damper`: must be one of {', '.join(DAMPER_KINDS)}, "
                              f"got {damper!r}")
@@ -270,7 +270,7 @@ def bistate_spectrum(
                                 "relative_velocity")}
         attrs: dict[str, float] = {}
     elif model == "quarter-car":
-        from suspension_ctrl.quarter_car import SPECTRUM_OUTPUTS
+        from suspension_ctrl.analysis.quarter_car import SPECTRUM_OUTPUTS
 
         plant = quarter_car_plant(mass_ratio, stiffness_ratio)
         names = dict(SPECTRUM_OUTPUTS)

@@ -1,0 +1,1 @@
+"""Analyses on the exact engines: spectra, approximations, the limit, tyre contact."""
