@@ -22,6 +22,7 @@ import numpy as np
 
 from suspension_ctrl import validation as v
 from suspension_ctrl.errors import ParameterError
+from suspension_ctrl.models.contract import DamperPort, Model, RoadInput
 
 if TYPE_CHECKING:
     import control
@@ -31,6 +32,9 @@ QC_OUTPUTS = (
     "xs", "xs_dot", "xs_ddot", "xu", "xu_dot", "xu_ddot",
     "suspension_travel", "tyre_deflection", "tyre_force",
 )
+#: Outputs of :meth:`QuarterCar.model`.
+MODEL_OUTPUTS = ("body_acceleration", "wheel_acceleration", "suspension_travel", "tyre_force",
+                 "body_displacement")
 @dataclass(frozen=True)
 class QuarterCar:
     """Quarter-car parameters in SI units; build with :meth:`from_ratios` or directly.
@@ -233,6 +237,37 @@ class QuarterCar:
         )
         d = np.array([[0], [0], [0], [0], [0], [kt / mu], [0], [-1], [kt]], dtype=float)
         return a, b, c, d
+
+    def model(self) -> Model:
+        """The model contract (SI): one wheel, road input ``y`` [m].
+
+        States ``QC_STATES``; outputs ``MODEL_OUTPUTS``: ``body_acceleration`` ``xs''``
+        [m/s^2], ``wheel_acceleration`` ``xu''`` [m/s^2], ``suspension_travel`` ``xs -
+        xu`` [m], ``tyre_force`` ``kt (y - xu)`` [N] (dynamic part, compression
+        positive) and ``body_displacement`` ``xs`` [m]; one damper port,
+        ``suspension``, across ``xs - xu`` (its tension ``f = cs (xs' - xu')`` pulls the
+        body down and the wheel up).
+        """
+        a, b, c, d = self.matrices()
+        ms, mu = self.sprung_mass, self.unsprung_mass
+        bf = np.array([0.0, -1.0 / ms, 0.0, 1.0 / mu])
+        rows = [QC_OUTPUTS.index(o) for o in ("xs_ddot", "xu_ddot", "suspension_travel",
+                                              "tyre_force", "xs")]
+        cm = c[rows]
+        dm = np.column_stack([d[rows, 0], [-1.0 / ms, 1.0 / mu, 0.0, 0.0, 0.0]])
+        port = DamperPort(
+            "suspension", wheel=0, force=1,
+            c=np.array([[1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, -1.0]]), d=np.zeros((2, 2)),
+            coefficient=self.suspension_damping)
+        return Model(a, np.column_stack([b[:, 0], bf]), cm, dm,
+                     inputs=(RoadInput(0, "displacement"),), outputs=MODEL_OUTPUTS,
+                     units=("m/s^2", "m/s^2", "m", "N", "m"), states=QC_STATES,
+                     dampers=(port,), name="quarter-car", reference_frequency=self.bounce_wn,
+                     parameters={"type": "quarter-car", "sprung_mass": ms,
+                                 "unsprung_mass": mu,
+                                 "suspension_stiffness": self.suspension_stiffness,
+                                 "suspension_damping": self.suspension_damping,
+                                 "tyre_stiffness": self.tyre_stiffness})
 
     def statespace(self) -> control.StateSpace:
         """``control.StateSpace`` (SI) with named states, input ``y`` and outputs.

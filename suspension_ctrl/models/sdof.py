@@ -28,9 +28,17 @@ import numpy as np
 
 from suspension_ctrl import validation as v
 from suspension_ctrl.errors import ParameterError
+from suspension_ctrl.models.contract import DamperPort, Model, RoadInput
 
 if TYPE_CHECKING:
     import control
+
+
+SDOF_STATES = ("x", "x_dot")
+SDOF_INPUTS = ("y", "y_dot")
+SDOF_OUTPUTS = ("x", "x_dot", "x_ddot", "z", "z_dot", "spring_force", "damper_force")
+#: Outputs of :meth:`SDOF.model`.
+MODEL_OUTPUTS = ("acceleration", "displacement", "relative_displacement", "relative_velocity")
 
 
 @dataclass(frozen=True)
@@ -111,12 +119,31 @@ class SDOF:
         """Damping coefficient ``c = 2 zeta m wn`` [N s/m]."""
         return 2.0 * self.zeta * self.mass * self.wn
 
+    def model(self) -> Model:
+        """The model contract (SI): one wheel, inputs ``y`` [m] and ``y'`` [m/s].
+
+        States ``x``, ``x_dot``; outputs ``acceleration`` (``x''`` [m/s^2]),
+        ``displacement`` (``x`` [m]), ``relative_displacement`` (``z = x - y`` [m]) and
+        ``relative_velocity`` (``z'`` [m/s]); one damper port, ``suspension``, across
+        ``z`` (its tension force ``f = c z'`` pulls the mass towards the base).
+        """
+        m, k, c = self.mass, self.stiffness, self.damping
+        a = np.array([[0.0, 1.0], [-k / m, -c / m]])
+        b = np.array([[0.0, 0.0, 0.0], [k / m, c / m, -1.0 / m]])
+        cm = np.array([[-k / m, -c / m], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+        d = np.array([[k / m, c / m, -1.0 / m], [0.0, 0.0, 0.0], [-1.0, 0.0, 0.0],
+                      [0.0, -1.0, 0.0]])
+        port = DamperPort("suspension", wheel=0, force=2, c=cm[2:], d=d[2:], coefficient=c)
+        return Model(a, b, cm, d,
+                     inputs=(RoadInput(0, "displacement"), RoadInput(0, "velocity")),
+                     outputs=MODEL_OUTPUTS, units=("m/s^2", "m", "m", "m/s"),
+                     states=SDOF_STATES, dampers=(port,), name="sdof",
+                     reference_frequency=self.wn,
+                     parameters={"type": "sdof", "mass": m, "stiffness": k, "damping": c})
+
 # python-control imports matplotlib when it is imported, so it is imported inside the
 # builders: ``import suspension_ctrl`` stays free of matplotlib.
 
-SDOF_STATES = ("x", "x_dot")
-SDOF_INPUTS = ("y", "y_dot")
-SDOF_OUTPUTS = ("x", "x_dot", "x_ddot", "z", "z_dot", "spring_force", "damper_force")
 
 
 def sdof_matrices(system: SDOF) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

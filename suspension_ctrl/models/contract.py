@@ -1,0 +1,399 @@
+"""The model contract: the one object every engine takes.
+
+A :class:`Model` is a continuous-time linear model in SI units,
+
+    x' = A x + B u,        q = C x + D u,
+
+whose inputs ``u`` are, first, the road under the wheels (:class:`RoadInput`: the
+road's displacement [m] or its rate [m/s] at one wheel) and then one force per declared
+damper (:class:`DamperPort`). Wheel ``i`` sits ``wheel_positions[i]`` metres behind the
+first wheel, so at speed ``V`` it meets any road feature ``wheel_positions[i] / V``
+seconds after the first wheel does.
+
+The matrices include every damper's linear coefficient, so that the linear engines use
+the model as it is, with the damper forces held at zero. A damper port says where the
+damper sits: its relative displacement ``z = C_z x + D_z u`` (extension positive) and
+velocity ``z'`` as output rows of its own, and the column of ``B`` and ``D`` through
+which its tension force ``f`` [N] acts (a linear damper pulls with ``f = c z'``). The
+hybrid layer removes the linear coefficient and closes the loop with its own law.
+
+Vehicles (:mod:`suspension_ctrl.models.sdof`, :mod:`~suspension_ctrl.models.quarter_car`,
+:mod:`~suspension_ctrl.models.half_car`) emit the contract with ``.model()``; a
+python-control model or plain matrices become one with
+:func:`suspension_ctrl.models.from_control.from_control`. An engine asks for the
+contract (:func:`as_model`), never for the type of the vehicle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from suspension_ctrl.errors import ParameterError
+
+if TYPE_CHECKING:
+    import control
+
+SIGNALS = ("displacement", "velocity")
+
+
+@dataclass(frozen=True)
+class RoadInput:
+    """One road input of a model: the road under wheel ``wheel``.
+
+    Parameters
+    ----------
+    wheel : int
+        Index of the wheel in :attr:`Model.wheel_positions`, >= 0.
+    signal : str
+        ``"displacement"`` (the road height ``y`` [m]) or ``"velocity"`` (its rate
+        ``y'`` [m/s]).
+    """
+
+    wheel: int
+    signal: str = "displacement"
+
+    def __post_init__(self) -> None:
+        if self.signal not in SIGNALS:
+            raise ParameterError(
+                f"`signal`: must be 'displacement' or 'velocity', got {self.signal!r}")
+        if isinstance(self.wheel, bool) or not isinstance(self.wheel, int | np.integer) or (
+                self.wheel < 0):
+            raise ParameterError(f"`wheel`: must be an integer >= 0, got {self.wheel!r}")
+        object.__setattr__(self, "wheel", int(self.wheel))
+
+
+@dataclass(frozen=True, eq=False)
+class DamperPort:
+    """Where a damper sits in a model, for the hybrid layer.
+
+    Parameters
+    ----------
+    name : str
+        Its name (``"suspension"``, ``"front"``, ``"rear"``).
+    wheel : int
+        The wheel whose passage over the bump switches a damper switched at the bump.
+    force : int
+        Column of ``B`` and ``D`` through which its tension force ``f`` [N] acts
+        (counted over all inputs, so at least the number of road inputs).
+    c, d : ndarray
+        Shapes ``(2, n)`` and ``(2, m)``: rows giving the relative displacement ``z``
+        [m] across the damper (extension positive) and its rate ``z'`` [m/s], as
+        ``C x + D u`` over all ``m`` inputs.
+    coefficient : float
+        The linear coefficient ``c`` [N s/m] included in the model's matrices
+        (``f = c z'``), >= 0.
+    """
+
+    name: str
+    wheel: int
+    force: int
+    c: np.ndarray
+    d: np.ndarray
+    coefficient: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "c", np.atleast_2d(np.asarray(self.c, float)))
+        object.__setattr__(self, "d", np.atleast_2d(np.asarray(self.d, float)))
+        coef = float(self.coefficient)
+        if not np.isfinite(coef) or coef < 0:
+            raise ParameterError(
+                f"`coefficient` of damper {self.name!r}: must be >= 0 N s/m, got {coef!r}")
+        object.__setattr__(self, "coefficient", coef)
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """A continuous-time linear suspension model with named signals (SI units).
+
+    Parameters
+    ----------
+    a, b, c, d : array_like
+        ``(n, n)``, ``(n, m)``, ``(p, n)``, ``(p, m)`` with ``m = len(inputs) +
+        len(dampers)``: the road inputs first, then each damper's force.
+    inputs : sequence of RoadInput
+        The road inputs, in the order of the first columns of ``b``.
+    outputs : sequence of str
+        Names of the rows of ``c``.
+    wheel_positions : sequence of float
+        Distance of each wheel behind the first [m]: ``>= 0``, the first ``0``.
+    units : sequence of str, optional
+        Unit of each output (default ``""``).
+    states : sequence of str, optional
+        Names of the states (default ``x0, x1, ...``).
+    dampers : sequence of DamperPort, optional
+        The dampers the hybrid layer may replace.
+    name : str, optional
+        A label.
+    reference_frequency : float, optional
+        The frequency [rad/s] by which normalised results divide (the SDOF's ``wn``,
+        the quarter car's ``wn1``); ``None`` when the model has none.
+    parameters : dict, optional
+        The physical parameters it was built from (for labels and files).
+
+    Raises
+    ------
+    ParameterError
+        For shapes that do not match, values that are not finite, a wheel position
+        that is negative (or a first one that is not 0), an input naming a wheel that
+        does not exist, or names that repeat.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    inputs: tuple[RoadInput, ...]
+    outputs: tuple[str, ...]
+    wheel_positions: tuple[float, ...] = (0.0,)
+    units: tuple[str, ...] = ()
+    states: tuple[str, ...] = ()
+    dampers: tuple[DamperPort, ...] = ()
+    name: str = "model"
+    reference_frequency: float | None = None
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        mats = {}
+        for key in ("a", "b", "c", "d"):
+            try:
+                arr = np.array(getattr(self, key), dtype=float)
+            except (TypeError, ValueError):
+                raise ParameterError(f"`{key.upper()}`: must be a matrix of numbers") from None
+            if arr.ndim == 1 and key in ("b", "c", "d") and arr.size:
+                arr = arr[:, None] if key == "b" else arr[None, :]
+            if arr.ndim != 2:
+                raise ParameterError(
+                    f"`{key.upper()}`: must be a 2-D matrix, got {arr.ndim} dimension(s)")
+            if not np.all(np.isfinite(arr)):
+                raise ParameterError(f"`{key.upper()}`: every entry must be finite")
+            mats[key] = arr
+        a, b, c, d = mats["a"], mats["b"], mats["c"], mats["d"]
+        n = a.shape[0]
+        if a.shape != (n, n) or n == 0:
+            raise ParameterError(f"`A`: must be square and not empty, got shape {a.shape}")
+        if b.shape[0] != n:
+            raise ParameterError(f"`B`: needs {n} rows (one per state of A), got {b.shape[0]}")
+        if c.shape[1] != n:
+            raise ParameterError(
+                f"`C`: needs {n} columns (one per state of A), got {c.shape[1]}")
+        if d.shape != (c.shape[0], b.shape[1]):
+            raise ParameterError(
+                f"`D`: needs shape ({c.shape[0]}, {b.shape[1]}) (outputs of C, inputs of B), "
+                f"got {d.shape}")
+        inputs = tuple(self.inputs)
+        for item in inputs:
+            if not isinstance(item, RoadInput):
+                raise ParameterError(f"`inputs`: each must be a RoadInput, got {item!r}")
+        dampers = tuple(self.dampers)
+        m = len(inputs) + len(dampers)
+        if not inputs:
+            raise ParameterError("`inputs`: the model needs at least one road input")
+        if b.shape[1] != m:
+            raise ParameterError(
+                f"`inputs`: B has {b.shape[1]} column(s) but the model declares "
+                f"{len(inputs)} road input(s) and {len(dampers)} damper force(s)")
+        pos = tuple(float(x) for x in np.atleast_1d(np.asarray(self.wheel_positions, float)))
+        if not pos or not all(np.isfinite(pos)):
+            raise ParameterError("`wheel_positions`: needs at least one finite position [m]")
+        if pos[0] != 0.0 or any(x < 0 for x in pos):
+            raise ParameterError(
+                f"`wheel_positions`: must be >= 0 with the first 0 (metres behind the first "
+                f"wheel), got {list(pos)}")
+        for item in inputs:
+            if item.wheel >= len(pos):
+                raise ParameterError(
+                    f"`inputs`: wheel {item.wheel} has no position ({len(pos)} wheel(s))")
+        outputs = tuple(str(o) for o in self.outputs)
+        if len(outputs) != c.shape[0]:
+            raise ParameterError(
+                f"`outputs`: C has {c.shape[0]} row(s) but {len(outputs)} name(s) are given")
+        _unique("outputs", outputs)
+        units = tuple(self.units) or ("",) * len(outputs)
+        if len(units) != len(outputs):
+            raise ParameterError(f"`units`: needs one per output ({len(outputs)}), got "
+                                 f"{len(units)}")
+        states = tuple(self.states) or tuple(f"x{i}" for i in range(n))
+        if len(states) != n:
+            raise ParameterError(f"`states`: needs one name per state ({n}), got {len(states)}")
+        _unique("states", states)
+        for port in dampers:
+            if not isinstance(port, DamperPort):
+                raise ParameterError(f"`dampers`: each must be a DamperPort, got {port!r}")
+            if not len(inputs) <= port.force < m:
+                raise ParameterError(
+                    f"damper {port.name!r}: its force column {port.force} is not one of the "
+                    f"force inputs {len(inputs)}..{m - 1}")
+            if port.c.shape != (2, n) or port.d.shape != (2, m):
+                raise ParameterError(
+                    f"damper {port.name!r}: rows must have shapes (2, {n}) and (2, {m}), got "
+                    f"{port.c.shape} and {port.d.shape}")
+            if not 0 <= port.wheel < len(pos):
+                raise ParameterError(f"damper {port.name!r}: wheel {port.wheel} does not exist")
+        _unique("dampers", tuple(p.name for p in dampers))
+        ref = self.reference_frequency
+        if ref is not None:
+            ref = float(ref)
+            if not (np.isfinite(ref) and ref > 0):
+                raise ParameterError(f"`reference_frequency`: must be > 0 rad/s, got {ref!r}")
+        for key, val in (("a", a), ("b", b), ("c", c), ("d", d)):
+            val.setflags(write=False)
+            object.__setattr__(self, key, val)
+        object.__setattr__(self, "inputs", inputs)
+        object.__setattr__(self, "outputs", outputs)
+        object.__setattr__(self, "units", units)
+        object.__setattr__(self, "states", states)
+        object.__setattr__(self, "dampers", dampers)
+        object.__setattr__(self, "wheel_positions", pos)
+        object.__setattr__(self, "reference_frequency", ref)
+        object.__setattr__(self, "parameters", dict(self.parameters))
+
+    # -- shape ----------------------------------------------------------------------
+    @property
+    def n_states(self) -> int:
+        """Number of states ``n``."""
+        return self.a.shape[0]
+
+    @property
+    def n_wheels(self) -> int:
+        """Number of wheels."""
+        return len(self.wheel_positions)
+
+    @property
+    def n_road_inputs(self) -> int:
+        """Number of road inputs (the first columns of ``B``)."""
+        return len(self.inputs)
+
+    def model(self) -> Model:
+        """The contract itself (every vehicle has this method)."""
+        return self
+
+    def output_index(self, name: str) -> int:
+        """Row of output ``name`` in ``C``.
+
+        Raises
+        ------
+        ParameterError
+            For an unknown name, listing the known ones.
+        """
+        if name not in self.outputs:
+            raise ParameterError(
+                f"`output`: unknown output {name!r}; choose from {', '.join(self.outputs)}")
+        return self.outputs.index(name)
+
+    def unit(self, name: str) -> str:
+        """Unit of output ``name``."""
+        return self.units[self.output_index(name)]
+
+    def delays(self, speed: float) -> np.ndarray:
+        """Time [s] after the first wheel at which each wheel meets a road feature."""
+        return np.asarray(self.wheel_positions) / float(speed)
+
+    # -- matrices -------------------------------------------------------------------
+    def road_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B_road, C, D_road)``: the linear model driven by the road alone."""
+        k = self.n_road_inputs
+        return self.a, self.b[:, :k], self.c, self.d[:, :k]
+
+    def without_dampers(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, C, D)`` with every damper's linear coefficient taken out.
+
+        The damper forces (the last columns of ``B`` and ``D``) then carry the whole of
+        each damper's force; closing ``f = c z'`` gives the model back.
+        """
+        a, b, c, d = (np.array(x) for x in (self.a, self.b, self.c, self.d))
+        for port in self.dampers:
+            k = port.coefficient
+            if k == 0.0:
+                continue
+            bf, df = b[:, port.force].copy(), d[:, port.force].copy()
+            cv, dv = port.c[1], port.d[1]
+            a -= k * np.outer(bf, cv)
+            b -= k * np.outer(bf, dv)
+            c -= k * np.outer(df, cv)
+            d -= k * np.outer(df, dv)
+        return a, b, c, d
+
+    def poles(self) -> np.ndarray:
+        """Eigenvalues of ``A`` [1/s]."""
+        return np.linalg.eigvals(self.a)
+
+    def check_stable(self, source: str = "model") -> None:
+        """Raise :class:`ParameterError` unless every eigenvalue of ``A`` has ``Re < 0``.
+
+        Parameters
+        ----------
+        source : str
+            What to name in the message (a file, say).
+        """
+        lam = self.poles()
+        worst = lam[np.argmax(lam.real)]
+        if not worst.real < 0:
+            raise ParameterError(
+                f"{source}: the model is not stable: A has the eigenvalue {worst:.6g} with "
+                "real part >= 0 (every eigenvalue must have a negative real part)")
+
+    def input_names(self) -> list[str]:
+        """Names of every input: ``y<i>`` or ``y<i>_dot`` per wheel, then ``f_<damper>``."""
+        names = [f"y{r.wheel}" + ("_dot" if r.signal == "velocity" else "")
+                 for r in self.inputs]
+        return names + [f"f_{p.name}" for p in self.dampers]
+
+    def statespace(self) -> control.StateSpace:
+        """The model as a ``control.StateSpace`` with named states, inputs and outputs."""
+        import control
+
+        return control.ss(self.a, self.b, self.c, self.d, states=list(self.states),
+                          inputs=self.input_names(), outputs=list(self.outputs),
+                          name=self.name)
+
+    def __repr__(self) -> str:
+        return (f"Model({self.name!r}: {self.n_states} states, {self.n_road_inputs} road "
+                f"input(s) on {self.n_wheels} wheel(s), {len(self.outputs)} outputs, "
+                f"{len(self.dampers)} damper(s))")
+
+
+def _unique(what: str, names: Sequence[str]) -> None:
+    seen = set()
+    for nm in names:
+        if nm in seen:
+            raise ParameterError(f"`{what}`: the name {nm!r} is given twice")
+        seen.add(nm)
+
+
+def as_model(obj: object) -> Model:
+    """The contract of ``obj``: a :class:`Model`, anything with ``.model()``, or a
+    python-control ``StateSpace`` / ``TransferFunction`` with one road input.
+
+    Parameters
+    ----------
+    obj : object
+        The model.
+
+    Returns
+    -------
+    Model
+
+    Raises
+    ------
+    ParameterError
+        If ``obj`` cannot give a contract.
+    """
+    if isinstance(obj, Model):
+        return obj
+    emit = getattr(obj, "model", None)
+    if callable(emit):
+        out = emit()
+        if isinstance(out, Model):
+            return out
+    mod = type(obj).__module__ or ""
+    if mod.startswith("control"):
+        from suspension_ctrl.models.from_control import from_control
+
+        return from_control(obj)
+    raise ParameterError(
+        f"`model`: needs a Model, a vehicle with .model() or a python-control system, got "
+        f"{type(obj).__name__}")
