@@ -1,5 +1,6 @@
-"""Vehicle models: the SDOF and the quarter car (physical parameters, SI)."""
+"""Vehicle models: the SDOF, the quarter car and the half car (physical parameters, SI)."""
 
+from suspension_ctrl.models.half_car import HC_OUTPUTS, HC_STATES, Axle, HalfCar
 from suspension_ctrl.models.quarter_car import QC_OUTPUTS, QC_STATES, QuarterCar
 from suspension_ctrl.models.sdof import (
     SDOF,
@@ -10,10 +11,14 @@ from suspension_ctrl.models.sdof import (
 )
 
 __all__ = [
+    "HC_OUTPUTS",
+    "HC_STATES",
     "QC_OUTPUTS",
     "QC_STATES",
     "SDOF",
     "SDOF_OUTPUTS",
+    "Axle",
+    "HalfCar",
     "QuarterCar",
     "sdof_matrices",
     "sdof_statespace",
