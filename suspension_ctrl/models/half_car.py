@@ -358,12 +358,15 @@ class HalfCar:
     def modes(self) -> dict[str, dict[str, Any]]:
         """Exact modes from the eigenvalues of ``A`` beside the estimates.
 
-        Each eigenvalue (one of each complex pair, every real one) is classed by its
-        eigenvector's kinetic-energy distribution ``M_ii |q_i|^2`` over ``(z, theta,
-        xf, xr)``: the four eigenvalues (two modes) most in the body are bounce and
-        pitch, the one with the larger ``Iy |theta|^2 / (m |z|^2)`` being ``pitch``;
-        of the other two, ``front_wheel_hop`` is the one with the larger ``muf
-        |xf|^2 / (mur |xr|^2)``. An overdamped mode is a pair of real eigenvalues.
+        Each mode is a complex pair of eigenvalues or, overdamped, two real ones (the
+        real eigenvalues sorted and paired in turn, as :meth:`QuarterCar.modes` does).
+        Each is classed by its eigenvector's kinetic-energy distribution ``M_ii
+        |q_i|^2`` over ``(z, theta, xf, xr)`` (averaged over the two eigenvectors of
+        a real pair): the two modes most in the body are bounce and pitch, the one with
+        the larger ``Iy |theta|^2 / (m |z|^2)`` being ``pitch``; of the other two,
+        ``front_wheel_hop`` is the one with the larger ``muf |xf|^2 / (mur |xr|^2)``.
+        Heavily overdamped cars (several real pairs) have no clear bounce, pitch or
+        wheel hop, and the names then only follow this rule.
 
         Returns
         -------
@@ -384,29 +387,38 @@ class HalfCar:
         a = self.matrices()[0]
         lam, vec = np.linalg.eig(a)
         tol = 1e-9 * np.abs(lam).max()
-        weights = np.array([self.sprung_mass, self.pitch_inertia, self.front.unsprung_mass,
-                            self.rear.unsprung_mass])
-        units = []  # (eigenvalues, eigenvector, energy shares over z, theta, xf, xr)
-        for i in range(lam.size):
-            if lam[i].imag < -tol:
-                continue
-            e = weights * np.abs(vec[_POS, i]) ** 2
-            if abs(lam[i].imag) <= tol:
-                units.append(([float(lam[i].real)], vec[:, i].real, e / e.sum()))
-            else:
-                units.append(([complex(lam[i]), complex(lam[i].conjugate())], vec[:, i],
-                              e / e.sum()))
-        body, wheels = _split(units, lambda u: u[2][0] + u[2][1], 4)
-        bounce, pitch = _split(body, lambda u: _ratio(u[2][1], u[2][0]), 2)[::-1]
-        front, rear = _split(wheels, lambda u: _ratio(u[2][2], u[2][3]), 2)
+        groups = self._classify(lam, vec, tol)
         est = {"bounce": (self.bounce_wn, self.bounce_zeta),
                "pitch": (self.pitch_wn, self.pitch_zeta),
                "front_wheel_hop": (self.front.wheel_hop_wn, self.front.wheel_hop_zeta),
                "rear_wheel_hop": (self.rear.wheel_hop_wn, self.rear.wheel_hop_zeta)}
-        out = {}
-        for name, group in zip(HC_MODES, (bounce, pitch, front, rear), strict=True):
-            out[name] = _mode(group, est[name])
-        return out
+        return {name: _mode(groups[name], est[name]) for name in HC_MODES}
+
+    def _classify(self, lam: np.ndarray, vec: np.ndarray, tol: float) -> dict[str, list]:
+        """The eigenvalues grouped into the four modes by their eigenvectors."""
+        weights = np.array([self.sprung_mass, self.pitch_inertia, self.front.unsprung_mass,
+                            self.rear.unsprung_mass])
+
+        def shares(x):
+            e = weights * np.abs(x[_POS]) ** 2
+            return e / e.sum()
+
+        units = []  # (eigenvalues, eigenvectors, energy shares over z, theta, xf, xr)
+        for i in np.flatnonzero(lam.imag > tol):  # one of each complex pair
+            units.append(([complex(lam[i]), complex(lam[i].conjugate())], [vec[:, i]],
+                          shares(vec[:, i])))
+        real = np.flatnonzero(np.abs(lam.imag) <= tol)
+        real = real[np.argsort(lam[real].real)]
+        for i, j in zip(real[0::2], real[1::2], strict=True):  # overdamped modes
+            vi, vj = vec[:, i].real, vec[:, j].real
+            units.append(([float(lam[i].real), float(lam[j].real)], [vi, vj],
+                          (shares(vi) + shares(vj)) / 2))
+        order = sorted(units, key=lambda u: u[2][0] + u[2][1], reverse=True)
+        body, wheels = order[:2], order[2:]
+        bounce, pitch = sorted(body, key=lambda u: _ratio(u[2][1], u[2][0]))
+        rear, front = sorted(wheels, key=lambda u: _ratio(u[2][2], u[2][3]))
+        return {"bounce": bounce, "pitch": pitch, "front_wheel_hop": front,
+                "rear_wheel_hop": rear}
 
 
 def _as_axle(label: str, value: object) -> Axle:
@@ -427,39 +439,23 @@ def _ratio(num: float, den: float) -> float:
     return num / den if den > 0 else math.inf
 
 
-def _split(units: list, key, slots: int) -> tuple[list, list]:
-    """The units of largest ``key`` filling ``slots`` eigenvalues, and the rest.
-
-    A complex pair fills two slots; one that no longer fits is passed over for the
-    next real eigenvalue.
-    """
-    order = sorted(units, key=key, reverse=True)
-    taken, rest, used = [], [], 0
-    for u in order:
-        if used + len(u[0]) <= slots:
-            taken.append(u)
-            used += len(u[0])
-        else:
-            rest.append(u)
-    return taken, rest
-
-
-def _mode(group: list, estimate: tuple[float, float]) -> dict[str, Any]:
-    poles = [p for u in group for p in u[0]]
-    if len(group) == 1:  # a complex pair
+def _mode(unit: tuple, estimate: tuple[float, float]) -> dict[str, Any]:
+    poles, vectors = unit[0], unit[1]
+    if isinstance(poles[0], complex):  # a complex pair
         lam = poles[0]
         wn = abs(lam)
         zeta = -lam.real / wn
-        vec = group[0][1]
+        vec = vectors[0]
     else:  # two real poles (overdamped)
         l1, l2 = poles
         wn = math.sqrt(l1 * l2)
         zeta = -(l1 + l2) / (2 * wn)
-        vec = min(group, key=lambda u: abs(u[0][0]))[1]
+        vec = vectors[int(np.argmin(np.abs(poles)))]
     if abs(zeta) < 1e-12:  # undamped: rounding noise
         zeta = 0.0
     big = _POS[np.argmax(np.abs(vec[_POS]))]
     vec = vec / vec[big]
+    vec[big] = 1.0  # exactly, not to rounding
     if np.iscomplexobj(vec):
         shape = {s: complex(x) for s, x in zip(HC_STATES, vec, strict=True)}
     else:
@@ -469,6 +465,6 @@ def _mode(group: list, estimate: tuple[float, float]) -> dict[str, Any]:
         z_err = z_e / zeta - 1
     else:
         z_err = 0.0 if z_e == 0 else math.inf
-    return {"wn": wn, "fn": wn / (2 * math.pi), "zeta": zeta, "poles": poles, "shape": shape,
-            "wn_estimate": wn_e, "zeta_estimate": z_e, "wn_error": wn_e / wn - 1,
-            "zeta_error": z_err}
+    return {"wn": wn, "fn": wn / (2 * math.pi), "zeta": zeta, "poles": list(poles),
+            "shape": shape, "wn_estimate": wn_e, "zeta_estimate": z_e,
+            "wn_error": wn_e / wn - 1, "zeta_error": z_err}
