@@ -253,6 +253,17 @@ def test_modes_against_eig(lagrange, p):
         assert all(md["zeta"] == 0.0 for md in modes.values())
 
 
+def test_symmetric_car_with_repeated_modes(lagrange):
+    # a = b, equal axles, Iy = m a b: bounce and pitch coincide, so do the wheel hops
+    p = dict(TYPICAL, a=1.3, b=1.3, Iy=1200.0 * 1.3**2, mur=40.0, ksr=2e4, csr=1500.0)
+    modes = _check_modes(make(p), lagrange.values(**p)[0])
+    q = QuarterCar(600.0, 40.0, 2e4, 1500.0, 2e5).modes()
+    for name, ref in (("bounce", "bounce"), ("pitch", "bounce"),
+                      ("front_wheel_hop", "wheel_hop"), ("rear_wheel_hop", "wheel_hop")):
+        assert modes[name]["wn"] == pytest.approx(q[ref]["wn"], rel=1e-9)
+        assert modes[name]["zeta"] == pytest.approx(q[ref]["zeta"], rel=1e-8)
+
+
 def test_overdamped_modes(lagrange):
     p = dict(TYPICAL, csf=4e4, csr=4.5e4)
     modes = _check_modes(make(p), lagrange.values(**p)[0])

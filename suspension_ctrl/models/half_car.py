@@ -261,8 +261,11 @@ class HalfCar:
         return mass, damp, stiff, road
 
     def matrices(self) -> tuple[np.ndarray, ...]:
-        """SI ``(A, B, C, D)`` of :meth:`model` (states ``HC_STATES``, outputs ``HC_OUTPUTS``,
-        inputs ``yf``, ``yr``, ``f_front``, ``f_rear``)."""
+        """SI ``(A, B, C, D)`` of :meth:`model`, fresh arrays.
+
+        States ``HC_STATES``, outputs ``HC_OUTPUTS``, inputs ``yf``, ``yr`` [m] and the
+        damper tensions ``f_front``, ``f_rear`` [N].
+        """
         mass, damp, stiff, road = self.second_order()
         gf, gr = self._travel_vectors()
         minv = np.diag(1.0 / np.diag(mass))
