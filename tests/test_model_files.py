@@ -345,7 +345,8 @@ def test_transfer_function_matches_the_quarter_car():
 def test_transfer_function_peaks_agree_with_the_state_space_form():
     import control
 
-    from suspension_ctrl.engine.response import VersedSineResponse
+    from suspension_ctrl.engine.response import road_response
+    from suspension_ctrl.models.contract import Model
     from suspension_ctrl.roads.profiles import VersedSineBump
 
     num, den = qc_body_acceleration_tf()
@@ -354,14 +355,15 @@ def test_transfer_function_peaks_agree_with_the_state_space_form():
     c = a[1:2]  # xs'' from the second row of the equations
     bump = VersedSineBump(0.05, 0.5)
     for speed in (1.0, 4.0, 12.0):
-        got = VersedSineResponse(*model.road_matrices(), bump, speed, model.outputs)
-        ref = VersedSineResponse(a, b, c, np.zeros((1, 1)), bump, speed, ["acc"])
+        got = road_response(model, bump, speed)
+        ref = road_response(Model(a, b, c, np.zeros((1, 1)), inputs=(RoadInput(0),),
+                                  outputs=("acc",)), bump, speed)
         assert got.peak("body_acceleration") == pytest.approx(ref.peak("acc"), rel=1e-8)
 
 
 def test_matrices_tuple_with_dampers_round_trips_the_quarter_car():
     built_in = QuarterCar(MS, MU, KS, CS, KT).model()
-    model = from_control(built_in.statespace(), dampers=built_in.dampers)
+    model = from_control(built_in.statespace(damper_forces=True), dampers=built_in.dampers)
     a, _ = qc_hand_matrices()
     np.testing.assert_allclose(model.a, a, rtol=1e-14)
     assert model.inputs == (RoadInput(0, "displacement"),)

@@ -91,7 +91,7 @@ def test_rk4_at_a_tenth_of_the_passage_is_unstable_exactly_where_its_region_ends
         z = lam * bump.duration(v) / 10
         growth = np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24).max()
         body, _ = rk4_peaks(car, bump, v)
-        exact = road_response(car, bump, v).peak("xs_ddot")
+        exact = road_response(car, bump, v).peak("body_acceleration")
         if growth > 1:
             assert body > 100 * exact
         else:

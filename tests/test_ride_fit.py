@@ -154,7 +154,7 @@ def test_noiseless_peaks_are_the_exact_peaks_and_not_shifted(clean_fit):
             car = QuarterCar.from_frequencies(**MK.AXLES[axle])
             r = road_response(car, MK.BUMP, run.speed)
             pk = run.axles[axle].peaks
-            e_body, e_axle = r.extremes("xs_ddot"), r.extremes("xu_ddot")
+            e_body, e_axle = r.extremes("body_acceleration"), r.extremes("wheel_acceleration")
             # the zero-phase 50 Hz low-pass changes a peak a little (up to 0.6 % on the
             # body at 30 km/h: the filter's overshoot), never shifts its time
             assert pk["peak_body_acceleration"] == pytest.approx(e_body.peak, rel=1e-2)
@@ -166,7 +166,7 @@ def test_noiseless_peaks_are_the_exact_peaks_and_not_shifted(clean_fit):
             # peak and moves its crest by 2 ms; a symmetric one does not move, see
             # test_ride_signals)
             times = [(abs(getattr(e_axle, k)), getattr(e_axle, k + "_time")) for k in
-                     ("during_max", "during_min", "after_max", "after_min")]
+                     ("primary_max", "primary_min", "residual_max", "residual_min")]
             assert min(abs(pk["peak_axle_acceleration_time"] - tt) for val, tt in times
                        if val >= 0.98 * e_axle.peak) <= 3e-3
 
@@ -185,7 +185,7 @@ def test_sdof_fit_recovers_an_sdof():
         d = MK.record(kmh, rng, noise={}, offsets={}, anti_alias_hz=None)
         t = d["time"]
         for axle, arrive in (("front", MK.LEAD), ("rear", MK.LEAD + MK.WHEELBASE / (kmh / 3.6))):
-            r = road_response(sdof, MK.BUMP, kmh / 3.6)
+            r = road_response(sdof.model().with_state_outputs(), MK.BUMP, kmh / 3.6)
             h = 0.5 / MK.SAMPLE_RATE
             d[f"{axle}_body"] = (r.output("x_dot", t - arrive + h)
                                  - r.output("x_dot", t - arrive - h)) / (2 * h)

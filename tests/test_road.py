@@ -34,10 +34,12 @@ import sympy as sp
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl.engine.response import Extremes, PiecewiseLinearResponse, road_response
+from suspension_ctrl.engine.extremes import Extremes
+from suspension_ctrl.engine.response import SegmentedResponse, road_response
 from suspension_ctrl.errors import ParameterError, SimulationError
+from suspension_ctrl.models.contract import Model, RoadInput
 from suspension_ctrl.models.quarter_car import QC_OUTPUTS, QuarterCar
-from suspension_ctrl.models.sdof import SDOF, SDOF_OUTPUTS
+from suspension_ctrl.models.sdof import SDOF, SDOF_OUTPUTS, sdof_matrices
 from suspension_ctrl.roads.profiles import SampledProfile, TrapezoidBump, VersedSineBump, parse_bump
 
 TWO_PI = 2.0 * math.pi
@@ -103,6 +105,16 @@ class Case:
     @property
     def outputs(self) -> tuple[str, ...]:
         return SDOF_OUTPUTS if self.is_sdof else QC_OUTPUTS
+
+
+def full(model) -> Model:
+    """The vehicle as a contract model with every output of its own matrices."""
+    if isinstance(model, SDOF):
+        a, b, c, d = sdof_matrices(model)
+        return Model(a, b, c, d, inputs=(RoadInput(0), RoadInput(0, "velocity")),
+                     outputs=SDOF_OUTPUTS)
+    a, b, c, d = model.matrices()
+    return Model(a, b, c, d, inputs=(RoadInput(0),), outputs=QC_OUTPUTS)
 
 
 def trapezoid_case(model, speed: float, top: float | None = None) -> Case:
@@ -343,7 +355,7 @@ def scaled_error(got: np.ndarray, want: np.ndarray) -> np.ndarray:
 def test_time_histories_match_forced_response(name):
     c = case(name)
     t, want = forced(c)
-    resp = road_response(c.model, c.profile, c.speed)
+    resp = road_response(full(c.model), c.profile, c.speed)
     assert resp.outputs == c.outputs
     assert resp.duration == pytest.approx(c.duration, rel=1e-15)
     err = scaled_error(resp.evaluate(t), want)
@@ -355,7 +367,7 @@ def test_time_histories_match_restarted_dop853(name):
     c, ref = case(name), reference(name)
     t = np.sort(np.random.default_rng(3).uniform(0.0, ref.edges[-1], 3000))
     t = np.concatenate([t, c.t_knots])  # at the knots themselves: right limits
-    resp = road_response(c.model, c.profile, c.speed)
+    resp = road_response(full(c.model), c.profile, c.speed)
     err = scaled_error(resp.evaluate(t), ref.outputs(t))
     assert err.max() <= 1e-9, dict(zip(c.outputs, err, strict=True))
     # one output at a time gives the same rows
@@ -365,7 +377,7 @@ def test_time_histories_match_restarted_dop853(name):
 
 def test_zero_before_the_profile():
     c = case("qc-trapezoid-3.7")
-    resp = road_response(c.model, c.profile, c.speed)
+    resp = road_response(full(c.model), c.profile, c.speed)
     q = resp.evaluate(np.array([-1.0, -1e-9]))
     np.testing.assert_array_equal(q, 0.0)
 
@@ -389,28 +401,28 @@ EXTREME_CASES = [
 @pytest.mark.parametrize(("name", "output"), EXTREME_CASES)
 def test_extremes_match_refined_dop853(name, output):
     c, ref = case(name), reference(name)
-    resp = road_response(c.model, c.profile, c.speed)
+    resp = road_response(full(c.model), c.profile, c.speed)
     ext = resp.extremes(output)
     assert isinstance(ext, Extremes)
     want = ref.extremes(c.outputs.index(output))
-    got = (ext.during_max, ext.during_max_time, ext.during_min, ext.during_min_time,
-           ext.after_max, ext.after_max_time, ext.after_min, ext.after_min_time)
+    got = (ext.primary_max, ext.primary_max_time, ext.primary_min, ext.primary_min_time,
+           ext.residual_max, ext.residual_max_time, ext.residual_min, ext.residual_min_time)
     scale = max(abs(w) for w in want[0::2])
-    labels = ("during_max", "during_min", "after_max", "after_min")
+    labels = ("primary_max", "primary_min", "residual_max", "residual_min")
     for i, label in enumerate(labels):
         gv, gt, wv, wt = got[2 * i], got[2 * i + 1], want[2 * i], want[2 * i + 1]
         assert abs(gv - wv) <= 1e-9 * scale, (label, gv, wv)
         assert abs(gt - wt) <= 1e-6, (label, gt, wt)
-    assert 0.0 <= ext.during_max_time <= c.duration
-    assert 0.0 <= ext.during_min_time <= c.duration
-    assert ext.after_max_time >= c.duration and ext.after_min_time >= c.duration
+    assert 0.0 <= ext.primary_max_time <= c.duration
+    assert 0.0 <= ext.primary_min_time <= c.duration
+    assert ext.residual_max_time >= c.duration and ext.residual_min_time >= c.duration
     # the summaries
-    assert ext.during == max(abs(ext.during_max), abs(ext.during_min))
-    assert ext.after == max(abs(ext.after_max), abs(ext.after_min))
-    assert ext.peak == max(ext.during, ext.after)
+    assert ext.primary == max(abs(ext.primary_max), abs(ext.primary_min))
+    assert ext.residual == max(abs(ext.residual_max), abs(ext.residual_min))
+    assert ext.peak == max(ext.primary, ext.residual)
     assert resp.peak(output) == ext.peak
-    assert ext.peak_time in (ext.during_max_time, ext.during_min_time, ext.after_max_time,
-                             ext.after_min_time)
+    assert ext.peak_time in (ext.primary_max_time, ext.primary_min_time, ext.residual_max_time,
+                             ext.residual_min_time)
 
 
 @pytest.mark.parametrize("speed", [1.1, 3.7, 8.4])
@@ -435,17 +447,17 @@ def test_sdof_acceleration_one_sided_limits_at_the_knots(speed):
     m, _, cc = sdof_physical(SDOF_MODEL)
     slope = HEIGHT / (LENGTH / 3.0 / speed)
     assert right - left == pytest.approx(cc * slope / m, rel=1e-9)
-    ext = road_response(c.model, c.profile, c.speed).extremes("x_ddot")
+    ext = road_response(full(c.model), c.profile, c.speed).extremes("x_ddot")
     tol = 1e-11 * abs(left)
-    assert ext.after_min_time == pytest.approx(t_end, abs=1e-12)
-    assert ext.after_min == pytest.approx(right, rel=0, abs=tol)
-    assert ext.during_min <= left + tol
+    assert ext.residual_min_time == pytest.approx(t_end, abs=1e-12)
+    assert ext.residual_min == pytest.approx(right, rel=0, abs=tol)
+    assert ext.primary_min <= left + tol
     if speed > 3.0:
-        assert ext.during_min_time == pytest.approx(t_end, abs=1e-12)
-        assert ext.during_min == pytest.approx(left, rel=0, abs=tol)
-        assert ext.during_max_time == pytest.approx(t_top, abs=1e-12)
-        assert ext.during_max == pytest.approx(limit(0, t_top), rel=0, abs=tol)
-        assert ext.during_max > limit(1, t_top) + 0.5 * cc * slope / m  # not the right one
+        assert ext.primary_min_time == pytest.approx(t_end, abs=1e-12)
+        assert ext.primary_min == pytest.approx(left, rel=0, abs=tol)
+        assert ext.primary_max_time == pytest.approx(t_top, abs=1e-12)
+        assert ext.primary_max == pytest.approx(limit(0, t_top), rel=0, abs=tol)
+        assert ext.primary_max > limit(1, t_top) + 0.5 * cc * slope / m  # not the right one
 
 
 # --------------------------------------------------------------------------------------
@@ -488,7 +500,7 @@ def test_sdof_ramp_to_plateau_matches_sympy_closed_form():
             return [x[0], x[1], x[2], x[0] - y, x[1] - yd, k * (y - x[0]), c * (yd - x[1])]
 
         model = SDOF.from_modal(fn=1.4, zeta=0.3, mass=350.0)
-        resp = road_response(model, SampledProfile([0.0, 0.2], [0.0, 0.05]), speed)
+        resp = road_response(full(model), SampledProfile([0.0, 0.2], [0.0, 0.05]), speed)
         t = np.concatenate([np.linspace(0.0, 3.0, 241), [0.08 - 1e-9, 0.08 + 1e-9, 7.0]])
         want = np.array([[float(v) for v in exact(tt)] for tt in t]).T
         err = scaled_error(resp.evaluate(t), want)
@@ -515,7 +527,7 @@ def sampled_versed_sine(n: int, height: float, length: float) -> SampledProfile:
 )
 def test_sampled_versed_sine_converges_as_n_squared(model, outputs, speed):
     bump = VersedSineBump(height=HEIGHT, length=LENGTH)
-    exact = road_response(model, bump, speed)
+    exact = road_response(full(model), bump, speed)
     t = np.linspace(0.0, bump.duration(speed) + 3.0, 4001)
     want = exact.evaluate(t)
     names = exact.outputs
@@ -523,7 +535,7 @@ def test_sampled_versed_sine_converges_as_n_squared(model, outputs, speed):
     peak_out = "xs_ddot" if isinstance(model, QuarterCar) else None
     errs, peak_errs = [], []
     for n in (100, 200, 400):
-        r = road_response(model, sampled_versed_sine(n, HEIGHT, LENGTH), speed)
+        r = road_response(full(model), sampled_versed_sine(n, HEIGHT, LENGTH), speed)
         assert r.duration == pytest.approx(exact.duration, rel=1e-14)
         errs.append(np.max(np.abs(r.evaluate(t)[rows] - want[rows]), axis=1))
         if peak_out:
@@ -545,7 +557,7 @@ def test_sampled_versed_sine_converges_as_n_squared(model, outputs, speed):
                                   "qc-trapezoid-3.7"])
 def test_comes_to_rest_at_the_final_height(name):
     c = case(name)
-    resp = road_response(c.model, c.profile, c.speed)
+    resp = road_response(full(c.model), c.profile, c.speed)
     late = c.duration + 40.0 / float(np.min(-modes(c.model).real))  # transients < e^-40
     q = dict(zip(resp.outputs, resp.evaluate(np.array([late]))[:, 0], strict=True))
     h = float(c.y_knots[-1])
@@ -575,7 +587,7 @@ def test_newton_and_momentum_of_the_whole_car(name):
     """``ms xs'' + mu xu'' = kt (y - xu)`` at every time, and since the car starts and
     ends at rest the tyre force's impulse ``int_0^inf kt (y - xu) dt`` is zero."""
     c = case(name)
-    resp = road_response(c.model, c.profile, c.speed)
+    resp = road_response(full(c.model), c.profile, c.speed)
     ms, mu = c.model.sprung_mass, c.model.unsprung_mass
     t = np.linspace(0.0, c.duration + 5.0, 5001)
     q = dict(zip(resp.outputs, resp.evaluate(t), strict=True))
@@ -606,14 +618,14 @@ def test_doubling_the_height_doubles_every_output(model):
         (SampledProfile(*sampled_step_up()),
          SampledProfile(sampled_step_up()[0], 2 * sampled_step_up()[1])),
     ):
-        r1, r2 = road_response(model, one, 3.7), road_response(model, two, 3.7)
+        r1, r2 = road_response(full(model), one, 3.7), road_response(full(model), two, 3.7)
         q1, q2 = r1.evaluate(t), r2.evaluate(t)
         scale = np.abs(q1).max(axis=1, keepdims=True)
         assert np.all(np.abs(q2 - 2 * q1) <= 1e-13 * 2 * scale)
         for out in r1.outputs:
             e1, e2 = r1.extremes(out), r2.extremes(out)
-            s = max(abs(e1.during_max), abs(e1.during_min))
-            for f in ("during_max", "during_min", "after_max", "after_min"):
+            s = max(abs(e1.primary_max), abs(e1.primary_min))
+            for f in ("primary_max", "primary_min", "residual_max", "residual_min"):
                 assert abs(getattr(e2, f) - 2 * getattr(e1, f)) <= 1e-13 * 2 * s, (out, f)
 
 
@@ -626,7 +638,7 @@ def test_twice_the_speed_over_twice_the_length_is_the_same_run(model):
                       TrapezoidBump(2 * LENGTH, HEIGHT, top=0.0)),
                      (SampledProfile(s, y), SampledProfile(2 * s, y))):
         for v in (1.1, 5.3):
-            r1, r2 = road_response(model, one, v), road_response(model, two, 2 * v)
+            r1, r2 = road_response(full(model), one, v), road_response(full(model), two, 2 * v)
             assert r1.duration == r2.duration
             np.testing.assert_array_equal(r1.evaluate(t), r2.evaluate(t))
             for out in r1.outputs[:3]:
@@ -640,9 +652,9 @@ def test_twice_the_speed_over_twice_the_length_is_the_same_run(model):
 def test_critically_damped_sdof_uses_expm_and_matches_dop853(which):
     model = SDOF.from_modal(fn=1.4, zeta=1.0, mass=350.0)
     c = trapezoid_case(model, 3.7) if which == "trapezoid" else sampled_case(model, 2.3, "up")
-    resp = road_response(c.model, c.profile, c.speed)
-    assert isinstance(resp, PiecewiseLinearResponse)
-    assert resp._modal is False  # a double eigenvalue: no trustworthy eigenvector basis
+    resp = road_response(full(c.model), c.profile, c.speed)
+    assert isinstance(resp, SegmentedResponse)
+    assert resp._sol.modal is False  # a double eigenvalue: no trustworthy eigenvector basis
     # (the expm path costs far more per time than the modal one: few times here)
     ref = Reference(c, t_after=4.0)
     t = np.concatenate([np.linspace(0.0, ref.edges[-1], 301), c.t_knots])
@@ -655,8 +667,8 @@ def test_critically_damped_sdof_uses_expm_and_matches_dop853(which):
     ext = resp.extremes("x_ddot")
     want = ref.extremes(j)
     scale = max(abs(w) for w in want[0::2])
-    got = (ext.during_max, ext.during_max_time, ext.during_min, ext.during_min_time,
-           ext.after_max, ext.after_max_time, ext.after_min, ext.after_min_time)
+    got = (ext.primary_max, ext.primary_max_time, ext.primary_min, ext.primary_min_time,
+           ext.residual_max, ext.residual_max_time, ext.residual_min, ext.residual_min_time)
     for i in range(4):
         assert abs(got[2 * i] - want[2 * i]) <= 1e-9 * scale, (i, got, want)
         assert abs(got[2 * i + 1] - want[2 * i + 1]) <= 1e-6, (i, got, want)
@@ -674,7 +686,7 @@ def test_critically_damped_sdof_uses_expm_and_matches_dop853(which):
 )
 def test_undamped_model_is_refused(model):
     with pytest.raises(SimulationError, match="undamped"):
-        road_response(model, TrapezoidBump(LENGTH, HEIGHT), 3.0)
+        road_response(full(model), TrapezoidBump(LENGTH, HEIGHT), 3.0)
 
 
 @pytest.mark.parametrize("speed", [0.0, -1.0, float("nan"), float("inf")])
@@ -684,11 +696,11 @@ def test_undamped_model_is_refused(model):
                          ids=["trapezoid", "sampled", "versed-sine"])
 def test_bad_speed_is_refused_by_name(speed, profile):
     with pytest.raises(ParameterError, match="`speed`"):
-        road_response(CAR, profile, speed)
+        road_response(full(CAR), profile, speed)
 
 
 def test_unknown_output_and_model_and_profile():
-    resp = road_response(CAR, TrapezoidBump(LENGTH, HEIGHT), 3.0)
+    resp = road_response(full(CAR), TrapezoidBump(LENGTH, HEIGHT), 3.0)
     for call in (resp.extremes, resp.peak, resp.index):
         with pytest.raises(ParameterError, match="unknown output 'x_ddot'"):
             call("x_ddot")
@@ -696,8 +708,8 @@ def test_unknown_output_and_model_and_profile():
         resp.output("speed", np.array([0.1]))
     with pytest.raises(ParameterError, match="`model`"):
         road_response("car", TrapezoidBump(LENGTH, HEIGHT), 3.0)
-    with pytest.raises(ParameterError, match="`profile`"):
-        road_response(CAR, [0.0, 0.1], 3.0)
+    with pytest.raises(ParameterError, match="`road`"):
+        road_response(full(CAR), [0.0, 0.1], 3.0)
 
 
 @pytest.mark.parametrize(
@@ -752,7 +764,7 @@ def test_sampled_profile_is_relative_to_its_first_sample():
 # --------------------------------------------------------------------------------------
 @pytest.mark.parametrize("model", [CAR, SDOF_MODEL], ids=["quarter-car", "sdof"])
 def test_to_pandas(model):
-    resp = road_response(model, TrapezoidBump(LENGTH, HEIGHT), 3.7)
+    resp = road_response(full(model), TrapezoidBump(LENGTH, HEIGHT), 3.7)
     t = np.linspace(0.0, 1.0, 11)
     df = resp.to_pandas(t)
     want = QC_OUTPUTS if isinstance(model, QuarterCar) else SDOF_OUTPUTS

@@ -15,6 +15,7 @@ import numpy as np
 from suspension_ctrl import validation as v
 from suspension_ctrl.constants import G
 from suspension_ctrl.engine import modal
+from suspension_ctrl.engine.extremes import Extremes
 from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.models.quarter_car import QC_OUTPUTS, QuarterCar
 from suspension_ctrl.roads.profiles import VersedSineBump
@@ -128,7 +129,7 @@ def lift_off_speed(
 
 
 
-def _extremes(car: QuarterCar, ratio: np.ndarray, output: str) -> modal.OutputExtremes:
+def _extremes(car: QuarterCar, ratio: np.ndarray, output: str) -> Extremes:
     a, b, c, d = car.matrices(normalised=True)
     p = ratio.size
     m = modal.modal_response(

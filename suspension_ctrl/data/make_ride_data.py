@@ -69,7 +69,7 @@ def record(speed_kmh: float, rng: np.random.Generator, *, noise: dict | None = N
         car = QuarterCar.from_frequencies(**p)
         r = road_response(car, BUMP, v)
         hist = r.evaluate(t - arrive[axle])
-        for part, name in (("body", "xs_ddot"), ("axle", "xu_ddot")):
+        for part, name in (("body", "body_acceleration"), ("axle", "wheel_acceleration")):
             key = f"{axle}_{part}"
             raw = (hist[r.index(name)] + offsets.get(key, 0.0)
                    + noise.get(part, 0.0) * rng.standard_normal(n))

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from suspension_ctrl.constants import TWO_PI
+from suspension_ctrl.engine.extremes import Extremes
 from suspension_ctrl.errors import ParameterError, SimulationError
 from suspension_ctrl.roots import bracketed_newton
 
@@ -299,52 +300,6 @@ def _extremes(
     return vmax, tmax, vmin, tmin
 
 
-@dataclass(frozen=True)
-class OutputExtremes:
-    """Exact extremes of one output, during the bump and after it (normalised).
-
-    Times are ``theta = wn t`` from the wheel reaching the bump. After the bump of an
-    undamped model the oscillation never decays: the extremes are the supremum and
-    infimum of the modal sum and the times are ``nan``.
-    """
-
-    primary_max: np.ndarray
-    primary_max_time: np.ndarray
-    primary_min: np.ndarray
-    primary_min_time: np.ndarray
-    residual_max: np.ndarray
-    residual_max_time: np.ndarray
-    residual_min: np.ndarray
-    residual_min_time: np.ndarray
-
-    @property
-    def peak(self) -> np.ndarray:
-        """``max |q|`` over all time."""
-        return np.maximum.reduce(
-            [np.abs(self.primary_max), np.abs(self.primary_min), np.abs(self.residual_max),
-             np.abs(self.residual_min)]
-        )
-
-    @property
-    def primary(self) -> np.ndarray:
-        """``max |q|`` during the bump."""
-        return np.maximum(np.abs(self.primary_max), np.abs(self.primary_min))
-
-    @property
-    def residual(self) -> np.ndarray:
-        """``max |q|`` after the bump."""
-        return np.maximum(np.abs(self.residual_max), np.abs(self.residual_min))
-
-    @property
-    def peak_time(self) -> np.ndarray:
-        """``theta`` of the overall peak of ``|q|``."""
-        cands = np.stack([np.abs(self.primary_max), np.abs(self.primary_min),
-                          np.abs(self.residual_max), np.abs(self.residual_min)])
-        times = np.stack([self.primary_max_time, self.primary_min_time,
-                          self.residual_max_time, self.residual_min_time])
-        return np.take_along_axis(times, np.argmax(cands, axis=0)[None], axis=0)[0]
-
-
 def _update(best_v, best_t, cand_v, cand_t, larger: bool) -> None:
     """In place: keep the larger (or smaller) of the current and the candidate values."""
     better = cand_v > best_v if larger else cand_v < best_v
@@ -409,7 +364,7 @@ def _joint_grid(m: ModalBumpResponse, p: np.ndarray, j: np.ndarray, t: np.ndarra
     return val[inv, j], der[inv, j]
 
 
-def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtremes]:
+def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[Extremes]:
     """Exact extremes of outputs ``js`` during and after the bump, for every point.
 
     During the bump, once the free modes have decayed below ``1e-17`` of the outputs'
@@ -574,7 +529,7 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtr
     endi = per_item(end)
     for k in range(nj):
         s_ = slice(k * n, (k + 1) * n)
-        out.append(OutputExtremes(
+        out.append(Extremes(
             best["pmax"][s_], best["tpmax"][s_], best["pmin"][s_], best["tpmin"][s_],
             best["rmax"][s_], (best["trmax"] + endi)[s_], best["rmin"][s_],
             (best["trmin"] + endi)[s_],
@@ -582,7 +537,7 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[OutputExtr
     return out
 
 
-def output_extremes(m: ModalBumpResponse, j: int) -> OutputExtremes:
+def output_extremes(m: ModalBumpResponse, j: int) -> Extremes:
     """Exact extremes of output ``j``; see :func:`outputs_extremes`."""
     return outputs_extremes(m, [j])[0]
 

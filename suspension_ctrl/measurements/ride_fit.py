@@ -306,7 +306,8 @@ _NAMES = {
                     "mass_ratio"),
     "sdof": ("body_frequency_hz", "damping_ratio"),
 }
-_OUTPUTS = {"quarter-car": ("xs_ddot", "xu_ddot"), "sdof": ("x_ddot",)}
+_OUTPUTS = {"quarter-car": ("body_acceleration", "wheel_acceleration"),
+            "sdof": ("acceleration",)}
 
 
 def _to_internal(p: np.ndarray, model: str) -> np.ndarray:
@@ -587,9 +588,9 @@ def model_history(system: QuarterCar | SDOF, bump: Profile, speed: float, time: 
     from scipy.signal import sosfilt
 
     model = "sdof" if isinstance(system, SDOF) else "quarter-car"
-    r = road_response(system, bump, speed)
     t = np.asarray(time, float) - arrival
     if model == "sdof":
+        r = road_response(system.model().with_state_outputs(), bump, speed)
         # the SDOF's acceleration jumps at the profile's corners (the damper passes y'
         # on): each sample is its exact mean over the sample interval, a velocity
         # difference, so that the samples move smoothly with the arrival time
@@ -597,6 +598,7 @@ def model_history(system: QuarterCar | SDOF, bump: Profile, speed: float, time: 
         j = r.index("x_dot")
         accel = [(r.evaluate(t + half)[j] - r.evaluate(t - half)[j]) * sample_rate]
     else:
+        r = road_response(system, bump, speed)
         hist = r.evaluate(t)
         accel = [hist[r.index(o)] for o in _OUTPUTS[model]]
     out = []

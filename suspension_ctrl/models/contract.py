@@ -317,6 +317,14 @@ class Model:
             d -= k * np.outer(df, dv)
         return a, b, c, d
 
+    def with_state_outputs(self) -> Model:
+        """The same model with its states as the outputs (``C = I``, ``D = 0``)."""
+        import dataclasses
+
+        n, m = self.n_states, self.b.shape[1]
+        return dataclasses.replace(self, c=np.eye(n), d=np.zeros((n, m)),
+                                   outputs=self.states, units=("",) * n)
+
     def poles(self) -> np.ndarray:
         """Eigenvalues of ``A`` [1/s]."""
         return np.linalg.eigvals(self.a)
@@ -342,12 +350,22 @@ class Model:
                  for r in self.inputs]
         return names + [f"f_{p.name}" for p in self.dampers]
 
-    def statespace(self) -> control.StateSpace:
-        """The model as a ``control.StateSpace`` with named states, inputs and outputs."""
+    def statespace(self, damper_forces: bool = False) -> control.StateSpace:
+        """The model as a ``control.StateSpace`` with named states, inputs and outputs.
+
+        Parameters
+        ----------
+        damper_forces : bool
+            Include the damper force inputs ``f_<damper>`` [N] after the road inputs
+            (default: the road inputs only, the model as the linear engines use it).
+        """
         import control
 
-        return control.ss(self.a, self.b, self.c, self.d, states=list(self.states),
-                          inputs=self.input_names(), outputs=list(self.outputs),
+        names = self.input_names()
+        a, b, c, d = (self.a, self.b, self.c, self.d) if damper_forces else (
+            self.road_matrices())
+        return control.ss(a, b, c, d, states=list(self.states),
+                          inputs=names[:b.shape[1]], outputs=list(self.outputs),
                           name=self.name)
 
     def __repr__(self) -> str:

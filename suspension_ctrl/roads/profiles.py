@@ -20,6 +20,44 @@ def _scalar(a: np.ndarray) -> float | np.ndarray:
     return float(a) if np.ndim(a) == 0 else a
 
 
+@dataclass(frozen=True, eq=False)
+class RoadPieces:
+    """The road under one wheel, piece by piece, at one speed.
+
+    From ``start[k]`` [s] (time from the wheel reaching the road feature; the first is
+    0) to the next start, the road height is, exactly,
+
+        y(t) = a[k] + b[k] s + Re(c[k] exp(i omega s)),    s = t - start[k],
+
+    and the last piece lasts for ever. Before ``t = 0`` the road is flat at 0. The
+    exact engines take each wheel's pieces, delayed by its position, as the input.
+
+    Attributes
+    ----------
+    start : ndarray, shape (K,)
+        Start of each piece [s].
+    a : ndarray, shape (K,)
+        Height at the piece's start, without the sinusoid [m].
+    b : ndarray, shape (K,)
+        Slope [m/s].
+    c : ndarray, shape (K,)
+        Complex amplitude of the sinusoid [m].
+    omega : float
+        Its frequency [rad/s] (0 when no piece has one).
+    """
+
+    start: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    omega: float
+
+    @property
+    def end(self) -> float:
+        """Start of the last piece [s]: the wheel has left the feature."""
+        return float(self.start[-1])
+
+
 @dataclass(frozen=True)
 class VersedSineBump:
     """Versed-sine bump ``y = h/2 (1 - cos(2 pi s / L))`` for ``0 <= s <= L``.
@@ -55,6 +93,15 @@ class VersedSineBump:
         """Speed [m/s] at which ``w / wn`` equals ``ratio`` for natural frequency ``wn`` [rad/s]."""
         r = v.positive("ratio", ratio)
         return _scalar(r * v.positive_scalar("wn", wn) * self.length / (2.0 * math.pi))
+
+    def pieces(self, speed: float) -> RoadPieces:
+        """The bump under a wheel at ``speed`` [m/s]: ``h/2 - h/2 cos(w t)`` on
+        ``[0, tp]``, then flat."""
+        speed = v.positive_scalar("speed", speed)
+        h2 = 0.5 * self.height
+        return RoadPieces(np.array([0.0, self.length / speed]), np.array([h2, 0.0]),
+                          np.zeros(2), np.array([-h2, 0.0], complex),
+                          float(self.frequency(speed)))
 
     def displacement(self, t: np.ndarray, speed: float) -> tuple[np.ndarray, ...]:
         """Base displacement and its first three time derivatives at times ``t`` [s].
@@ -95,6 +142,13 @@ class _PiecewiseLinearRoad:
         """Knot times [s] (from the wheel reaching the profile) and heights [m] at ``speed``."""
         s, y = self.knots()
         return s / v.positive_scalar("speed", speed), y
+
+    def pieces(self, speed: float) -> RoadPieces:
+        """The profile under a wheel at ``speed`` [m/s]: linear between the knots, then
+        flat at the last height."""
+        tk, yk = self.time_knots(speed)
+        slope = np.append(np.diff(yk) / np.diff(tk), 0.0)
+        return RoadPieces(tk, yk.astype(float), slope, np.zeros(tk.size, complex), 0.0)
 
     def displacement(self, t: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
         """Road height ``y`` [m] and its rate ``y'`` [m/s] under the wheel at times ``t`` [s].
