@@ -52,6 +52,15 @@ default LENGTH/3) or ``versed-sine:LENGTH:HEIGHT`` [m].
 ``suspension-ctrl peaks --mass M --stiffness K --damping C --height H --length L
 --speed LIST`` prints physical peaks (SI units) at each speed.
 
+``suspension-ctrl peaks --model MODEL.json --bump versed-sine:LENGTH:HEIGHT|
+trapezoid:LENGTH:HEIGHT[:TOP] --speed LIST --format json`` prints one row per speed,
+``{"speed", "peak_<output>", "peak_time_<output>", ...}`` for every output the model
+declares (SI; times in s from the wheel at position 0 reaching the bump; the largest
+magnitude over all time, one-sided limits at the input's corners included, exact).
+MODEL.json is an ``sdof``, ``quarter-car``, ``half-car`` or ``state-space`` model
+(:mod:`suspension_ctrl.models.files`); a damper given instead of a damping coefficient
+is solved by the hybrid layer.
+
 A bad value prints one line ``suspension-ctrl: error: ...`` on stderr and exits 2.
 """
 
@@ -155,12 +164,20 @@ def _build_parser() -> _Parser:
     sp.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table (main columns), csv or json (every key)")
 
-    pk = sub.add_parser("peaks", help="physical peaks of an SDOF over a bump at given speeds")
-    pk.add_argument("--mass", type=float, required=True, help="sprung mass [kg]")
-    pk.add_argument("--stiffness", type=float, required=True, help="spring stiffness [N/m]")
-    pk.add_argument("--damping", type=float, required=True, help="damping coefficient [N s/m]")
-    pk.add_argument("--height", type=float, required=True, help="bump height [m]")
-    pk.add_argument("--length", type=float, required=True, help="bump length [m]")
+    pk = sub.add_parser("peaks", help="exact peaks of a model over a bump at given speeds")
+    pk.add_argument("--model", default=None, metavar="MODEL.json",
+                    help="the model (SI): sdof, quarter-car, half-car or state-space, its "
+                    "dampers linear or not; every output's peak and its time")
+    pk.add_argument("--bump", default=None,
+                    help="with --model: versed-sine:LENGTH:HEIGHT or "
+                    "trapezoid:LENGTH:HEIGHT[:TOP] [m]")
+    pk.add_argument("--mass", type=float, default=None, help="SDOF sprung mass [kg]")
+    pk.add_argument("--stiffness", type=float, default=None,
+                    help="SDOF spring stiffness [N/m]")
+    pk.add_argument("--damping", type=float, default=None,
+                    help="SDOF damping coefficient [N s/m]")
+    pk.add_argument("--height", type=float, default=None, help="SDOF: bump height [m]")
+    pk.add_argument("--length", type=float, default=None, help="SDOF: bump length [m]")
     pk.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
     pk.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table, csv or json")
@@ -433,11 +450,64 @@ def _check(name: str, arr: np.ndarray, ok, rule: str) -> None:
         raise ParameterError(f"`{name}`: must be {rule}, got {bad[0]:g}")
 
 
+def _model_peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
+    """``peaks --model MODEL.json --bump ...``: every output's exact peak and its time."""
+    from suspension_ctrl.models.files import load_model
+    from suspension_ctrl.roads.profiles import parse_bump
+
+    given = [f"--{o}" for o in ("mass", "stiffness", "damping", "height", "length")
+             if getattr(args, o) is not None]
+    if given:
+        raise ParameterError(f"`{given[0]}`: not with --model (the model file holds the "
+                             "vehicle, --bump the bump)")
+    if args.bump is None:
+        raise ParameterError("`--bump`: required with --model, e.g. versed-sine:0.5:0.05 or "
+                             "trapezoid:0.45:0.06")
+    bump = parse_bump(args.bump)
+    speeds = parse_list("--speed", args.speed)
+    _check("--speed", speeds, lambda a: a > 0, "> 0")
+    loaded = load_model(args.model)
+    model = loaded.model
+    if loaded.linear:
+        from suspension_ctrl.engine.response import peaks_over_speed
+
+        found = peaks_over_speed(model, bump, speeds)
+        per_speed = [{o: (float(e.peak[i]), float(e.peak_time[i])) for o, e in found.items()}
+                     for i in range(speeds.size)]
+    else:
+        from suspension_ctrl import hybrid
+
+        per_speed = []
+        for s in speeds:
+            res = hybrid.bump_response(model, loaded.dampers, bump, float(s))
+            per_speed.append({o: (float(res.peaks[o]), float(res.peak_times[o]))
+                              for o in model.outputs})
+    rows = []
+    for s, found in zip(speeds, per_speed, strict=True):
+        row: dict[str, Any] = {"speed": float(s)}
+        for o in model.outputs:
+            value, when = found[o]
+            row[f"peak_{o}"] = value
+            row[f"peak_time_{o}"] = when if math.isfinite(when) else None
+        rows.append(row)
+    return rows
+
+
 def _peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
     from suspension_ctrl.analysis.spectra import peaks_vs_speed
     from suspension_ctrl.models.sdof import SDOF
     from suspension_ctrl.roads.profiles import VersedSineBump
 
+    if args.model is not None:
+        return _model_peaks_rows(args)
+    missing = [f"--{o}" for o in ("mass", "stiffness", "damping", "height", "length")
+               if getattr(args, o) is None]
+    if missing:
+        raise ParameterError(f"`{missing[0]}`: required (or give --model MODEL.json and "
+                             "--bump)")
+    if args.bump is not None:
+        raise ParameterError("`--bump`: only with --model (the SDOF form takes --height and "
+                             "--length)")
     for opt in ("mass", "stiffness", "height", "length"):
         _check(f"--{opt}", np.array([getattr(args, opt)]), lambda a: a > 0, "> 0")
     _check("--damping", np.array([args.damping]), lambda a: a >= 0, ">= 0")
