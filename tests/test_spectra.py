@@ -94,3 +94,33 @@ def test_spectrum_of_4000_points_is_fast():
     t0 = time.perf_counter()
     shock_spectrum(r, [0.0, 0.3, 0.9, 1.0])
     assert time.perf_counter() - t0 < 10.0
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.3, 1.0])
+def test_peaks_vs_speed_of_the_contract_equals_the_closed_forms(zeta):
+    """The SDOF's contract goes through the modal engine (undamped: its supremum) or,
+    at critical damping (a defective A), the segmented engine's matrix exponentials;
+    both against the closed forms, an independent derivation."""
+    car = SDOF.from_modal(fn=1.3, zeta=zeta, mass=300.0)
+    bump = VersedSineBump(height=0.05, length=0.5)
+    speeds = np.array([0.8, 3.0, 11.0])
+    closed = peaks_vs_speed(car, bump, speeds)
+    generic = peaks_vs_speed(car.model(), bump, speeds)
+    np.testing.assert_allclose(generic["ratio"].values, closed["ratio"].values, rtol=1e-14)
+    for q in ("acceleration", "displacement", "relative_displacement"):
+        np.testing.assert_allclose(generic[f"peak_{q}"].values, closed[f"peak_{q}"].values,
+                                   rtol=1e-9, err_msg=q)
+        assert generic[f"peak_{q}"].attrs["units"] == closed[f"peak_{q}"].attrs["units"]
+
+
+def test_peaks_vs_speed_of_any_model_and_road():
+    from suspension_ctrl.models import QuarterCar
+    from suspension_ctrl.roads import TrapezoidBump
+
+    qc = QuarterCar.from_ratios(zeta=0.3, sprung_mass=300.0, bounce_frequency=1.2)
+    ds = peaks_vs_speed(qc, TrapezoidBump(0.45, 0.06), [2.0, 8.0])
+    assert set(ds.data_vars) == {f"peak{t}_{o}" for o in qc.model().outputs
+                                 for t in ("", "_time")}
+    w = 2 * math.pi * np.array([2.0, 8.0]) / 0.45
+    np.testing.assert_allclose(ds["ratio"].values, w / qc.bounce_wn, rtol=1e-14)
+    assert ds["peak_tyre_force"].attrs["units"] == "N"

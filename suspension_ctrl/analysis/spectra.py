@@ -204,30 +204,54 @@ def shock_spectrum(
 
 
 def peaks_vs_speed(
-    system: SDOF, bump: VersedSineBump, speed: Sequence[float] | np.ndarray | float
+    system: object, bump: object, speed: Sequence[float] | np.ndarray | float
 ) -> xr.Dataset:
     """Exact peaks in physical units for a vehicle crossing ``bump`` at each ``speed``.
 
     Parameters
     ----------
-    system : SDOF
-        Suspension parameters.
-    bump : VersedSineBump
-        Bump height and length [m].
+    system : SDOF, vehicle, Model or python-control system
+        The suspension (SI). An :class:`~suspension_ctrl.models.sdof.SDOF` over the
+        versed sine uses its closed forms; any other model or road the exact engines of
+        :mod:`suspension_ctrl.engine.response`.
+    bump : VersedSineBump, TrapezoidBump or SampledProfile
+        The road [m].
     speed : array_like
         Vehicle speeds [m/s], each > 0.
 
     Returns
     -------
     xarray.Dataset
-        Dimension ``speed`` [m/s]; ``peak_acceleration`` [m/s^2], ``peak_displacement``
-        [m], ``peak_relative_displacement`` [m], ``peak_relative_velocity`` [m/s], each
-        with ``peak_time_*`` [s] (time since the wheel reached the bump), and the
-        normalised coordinates ``ratio`` and ``duration`` (``tp`` [s]).
+        Dimension ``speed`` [m/s]; ``peak_<output>`` in the output's unit with
+        ``peak_time_<output>`` [s] (time since the first wheel reached the bump) for
+        every output of the model (the SDOF's: ``acceleration`` [m/s^2],
+        ``displacement`` [m], ``relative_displacement`` [m], ``relative_velocity``
+        [m/s]); with the model's reference frequency ``wn``, the normalised coordinate
+        ``ratio`` (``w / wn``), and over the versed sine ``duration`` (``tp`` [s]).
     """
+    speeds = v.grid("speed", speed, v.positive)
+    if isinstance(system, SDOF) and isinstance(bump, VersedSineBump):
+        return _sdof_closed_form(system, bump, speeds)
+    from suspension_ctrl.engine.response import peaks_dataset
+    from suspension_ctrl.models.contract import as_model
+
+    model = as_model(system)
+    ds = peaks_dataset(model, bump, speeds)
+    ds = ds[[k for k in ds.data_vars if str(k).startswith("peak_")]]
+    coords = {}
+    if model.reference_frequency is not None and hasattr(bump, "length"):
+        w = 2.0 * np.pi * speeds / bump.length
+        coords["ratio"] = ("speed", w / model.reference_frequency, {"long_name": "w/wn"})
+    if isinstance(bump, VersedSineBump):
+        coords["duration"] = ("speed", bump.duration(speeds), {"units": "s",
+                                                               "long_name": "tp"})
+    return ds.assign_coords(coords)
+
+
+def _sdof_closed_form(system: SDOF, bump: VersedSineBump, speeds: np.ndarray) -> xr.Dataset:
+    """:func:`peaks_vs_speed` of the SDOF over the versed sine, from the closed forms."""
     import xarray as xr
 
-    speeds = v.grid("speed", speed, v.positive)
     tp = bump.duration(speeds)
     r = bump.frequency(speeds) / system.wn
     peaks = closed_form.normalised_peaks(r, np.full_like(r, system.zeta), SPECTRUM_QUANTITIES)

@@ -218,7 +218,9 @@ def road_response(model: object, road: object, speed: float) -> RoadResponse:
     m = as_model(model)
     check_model_road(m, road)
     if _single_wheel_sine(m, road):
-        return VersedSineResponse(m, road, speed)
+        resp = VersedSineResponse(m, road, speed)
+        if resp._modal is not None:
+            return resp
     return SegmentedResponse(m, road, speed)
 
 
@@ -257,19 +259,14 @@ def peaks_over_speed(model: object, road: object, speed: Sequence[float],
         try:
             res = modal.modal_response(*(np.broadcast_to(x, (p, *x.shape))
                                          for x in (a, b, c, d)), w)
-        except SimulationError:
-            return {o: _stack([road_response(m, road, s).extremes(o) for s in speeds])
-                    for o in names}
-        found = modal.outputs_extremes(res, js)
-        return {o: e.scaled(value=road.height) for o, e in zip(names, found, strict=True)}
+        except SimulationError:  # defective A: the segmented engine's expm path
+            res = None
+        if res is not None:
+            found = modal.outputs_extremes(res, js)
+            return {o: e.scaled(value=road.height)
+                    for o, e in zip(names, found, strict=True)}
     sol = SegmentedSolution(m, road, speeds)
     return dict(zip(names, sol.extremes(js), strict=True))
-
-
-def _stack(items: list[Extremes]) -> Extremes:
-    fields = ("primary_max", "primary_max_time", "primary_min", "primary_min_time",
-              "residual_max", "residual_max_time", "residual_min", "residual_min_time")
-    return Extremes(*(np.array([getattr(e, f) for e in items]) for f in fields))
 
 
 def peaks_dataset(model: object, road: object, speed: Sequence[float],
