@@ -58,7 +58,7 @@ trapezoid:LENGTH:HEIGHT[:TOP] --speed LIST --format json`` prints one row per sp
 declares (SI; times in s from the wheel at position 0 reaching the bump; the largest
 magnitude over all time, one-sided limits at the input's corners included, exact).
 MODEL.json is an ``sdof``, ``quarter-car``, ``half-car`` or ``state-space`` model
-(:mod:`suspension_ctrl.models.files`); a damper given instead of a damping coefficient
+(:mod:`suspension_ctrl.files`); a damper given instead of a damping coefficient
 is solved by the hybrid layer.
 
 A bad value prints one line ``suspension-ctrl: error: ...`` on stderr and exits 2.
@@ -452,7 +452,7 @@ def _check(name: str, arr: np.ndarray, ok, rule: str) -> None:
 
 def _model_peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
     """``peaks --model MODEL.json --bump ...``: every output's exact peak and its time."""
-    from suspension_ctrl.models.files import load_model
+    from suspension_ctrl.files import load_model
     from suspension_ctrl.roads.profiles import parse_bump
 
     given = [f"--{o}" for o in ("mass", "stiffness", "damping", "height", "length")

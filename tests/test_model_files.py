@@ -1,4 +1,4 @@
-"""Model files (models.files.load_model) and python-control systems (models.from_control).
+"""Model files (files.load_model) and python-control systems (models.from_control).
 
 Expected values are written here from the equations of motion, never produced by the
 code under test:
@@ -19,13 +19,14 @@ import numpy as np
 import pytest
 
 from suspension_ctrl.errors import ParameterError
+from suspension_ctrl.files import load_model
 from suspension_ctrl.hybrid import (
     JounceRebound,
     LinearDamper,
     PiecewiseLinearDamper,
     SwitchedAtBump,
 )
-from suspension_ctrl.models import QuarterCar, from_control, load_model
+from suspension_ctrl.models import QuarterCar, from_control
 from suspension_ctrl.models.contract import RoadInput, as_model
 
 MS, MU, KS, CS, KT = 250.0, 35.0, 16000.0, 1500.0, 160000.0
@@ -441,7 +442,7 @@ def test_importing_the_package_does_not_import_control():
     import subprocess
     import sys
 
-    code = ("import sys, suspension_ctrl.models, suspension_ctrl.models.files; "
+    code = ("import sys, suspension_ctrl.models, suspension_ctrl.files; "
             "print('control' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, env={**os.environ})
