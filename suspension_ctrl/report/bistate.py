@@ -12,9 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from suspension_ctrl import hybrid
-
 from suspension_ctrl.analysis import approximations
-
 from suspension_ctrl.engine import closed_form
 
 if TYPE_CHECKING:

@@ -11,18 +11,16 @@ computing peaks (RK4 at ``tp / 10``) is shown beside the exact one. Used by
 
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from suspension_ctrl.data import example_path
-from suspension_ctrl.roads.profiles import TrapezoidBump
-from suspension_ctrl.models.quarter_car import QuarterCar
 from suspension_ctrl.measurements.ride import read_ride_csv
-from suspension_ctrl.measurements.ride_fit import fit_histories, analyse_run, fit_ride, model_peaks
+from suspension_ctrl.measurements.ride_fit import analyse_run, fit_histories, fit_ride, model_peaks
+from suspension_ctrl.models.quarter_car import QuarterCar
+from suspension_ctrl.roads.profiles import TrapezoidBump
 
 if TYPE_CHECKING:
     from suspension_ctrl.report.document import Report

@@ -8,7 +8,6 @@ and driven over the bump. Used by :mod:`suspension_ctrl.report`.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -25,10 +24,10 @@ EXAMPLE = example_path("rig")
 
 def section_damper(rep: Report) -> None:
     """Figures 4.6-4.8 from the example records, the fit, and the fitted damper on a car."""
-    from suspension_ctrl.roads.profiles import VersedSineBump
-    from suspension_ctrl.models.sdof import SDOF
     from suspension_ctrl.models.quarter_car import QuarterCar
+    from suspension_ctrl.models.sdof import SDOF
     from suspension_ctrl.report.document import pyplot
+    from suspension_ctrl.roads.profiles import VersedSineBump
 
     plt = pyplot()
     files = sorted(EXAMPLE.glob("rig_*.csv"), key=lambda p: float(
@@ -41,7 +40,8 @@ def section_damper(rep: Report) -> None:
     freqs = [p.stem.split("_")[1].replace("hz", " Hz").replace("p", ".") for p in files]
     rep.add("## 7. Damper characterisation on a rig (chapter 4, figures 4.6-4.8)\n")
     rep.add(
-        "The example records in `suspension_ctrl/data/rig/` come from the reference's fitted damper "
+        "The example records in `suspension_ctrl/data/rig/` come from the reference's "
+        "fitted damper "
         "(eq. 4.4) in series with a 1.5 kN/mm compliance (hysteresis, as in figure 4.5), "
         "driven at 30 mm amplitude and 0.5-4 Hz, with 15 N of force noise and 0.01 mm of "
         "displacement noise. The fit (`suspension-ctrl fit-damper suspension_ctrl/data/rig/*.csv`) "
