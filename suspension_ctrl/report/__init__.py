@@ -14,7 +14,16 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from suspension_ctrl.report import approximations, bistate, claims, quarter_car, ride, rig, sdof
+from suspension_ctrl.report import (
+    approximations,
+    bistate,
+    claims,
+    half_car,
+    quarter_car,
+    ride,
+    rig,
+    sdof,
+)
 from suspension_ctrl.report.document import Report
 
 SECTIONS: list[Callable[[Report], None]] = [
@@ -28,6 +37,7 @@ SECTIONS: list[Callable[[Report], None]] = [
     bistate.section_bistate,
     bistate.section_limit,
     ride.section_ride,
+    half_car.section_half_car,
 ]
 
 
@@ -43,7 +53,8 @@ def build(output: Path) -> Path:
     rep.add(
         "Exact results for the base-excited SDOF and the quarter car over a versed-sine "
         "bump (reference chapters 2-3), with bi-state dampers (chapter 5) and the limit no "
-        "damper can beat. Normalisation: `r = w/wn = tn/tp`, accelerations over "
+        "damper can beat, the measured ride over a hump (section 3.5) and the half car "
+        "that couples its two quarter cars. Normalisation: `r = w/wn = tn/tp`, accelerations over "
         "`wn^2 hb`, displacements over `hb`, time over `tp`. Peaks are maxima over all "
         "time from the extrema of the closed form, never read off a time grid.\n"
     )
