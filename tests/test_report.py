@@ -96,3 +96,47 @@ def test_rk4_at_a_tenth_of_the_passage_is_unstable_exactly_where_its_region_ends
             assert body > 100 * exact
         else:
             assert abs(body / exact - 1) < 0.05
+
+
+def test_section_11_half_car_over_the_hump(built):
+    out, text = built
+    assert "## 11. The half car over the hump" in text
+    for fig in ("half_car_peaks", "half_car_wheelbase_filter"):
+        assert f"figures/{fig}.png" in text
+    claim = next(c for c in json.loads((out / "claims.json").read_text())
+                 if c["section"] == "3.5 (half car)")["values"]
+    # independent: the filter speeds from the eigenvalues of the model's A, the
+    # pitch mode's damped frequency being the body-mode pole nearest to it
+    import numpy as np
+
+    from suspension_ctrl.report.half_car import half_car
+
+    car = half_car()
+    lam = np.linalg.eigvals(car.model().road_matrices()[0])
+    fd = np.sort(lam.imag[lam.imag > 0]) / (2 * np.pi)
+    body = fd[:2]  # the two body modes lie far below the wheel hops
+    assert body[1] < 3 < fd[2]
+    assert abs(claim["pitch_fd_hz"] / body[1] - 1) < 1e-12
+    assert abs(claim["bounce_fd_hz"] / body[0] - 1) < 1e-12
+    expect = [3.6 * car.wheelbase * body[1] / n for n in range(1, 50)]
+    expect = sorted(s for s in expect if 4 <= s <= 30)
+    assert np.allclose(claim["pitch_cancelled_kmh"], expect, rtol=1e-12)
+    assert claim["front_difference"][1] > 0.01 and claim["agreement_at_index_1"] < 1e-9
+
+
+def test_half_car_at_dynamic_index_1_is_the_two_quarter_cars():
+    """Independent of the section's sweep: one road_response per car and speed."""
+    import numpy as np
+
+    from suspension_ctrl.engine.response import peaks_over_speed, road_response
+    from suspension_ctrl.report.half_car import TRAPEZOID, half_car, quarter_cars
+
+    front, rear = quarter_cars()
+    speeds = np.array([4.0, 11.0, 24.0]) / 3.6
+    hc = peaks_over_speed(half_car(1.0), TRAPEZOID, speeds,
+                          ["front_body_acceleration", "rear_body_acceleration"])
+    for i, v in enumerate(speeds):
+        qf = road_response(front, TRAPEZOID, v).peak("body_acceleration")
+        qr = road_response(rear, TRAPEZOID, v).peak("body_acceleration")
+        assert abs(hc["front_body_acceleration"].peak[i] / qf - 1) < 1e-9
+        assert abs(hc["rear_body_acceleration"].peak[i] / qr - 1) < 1e-9
