@@ -18,12 +18,14 @@ defective. Each output is then
 
 whose slope and curvature are known in closed form. Extremes are every segment's ends
 (one-sided limits at each corner of the input) and every root of the slope, bracketed
-on a grid of 16 samples per period of the fastest of the modes and the input and
-refined by Newton's method with the exact curvature. A bracket is refined only if its
-extremum could beat the sampled one (``|q''|`` is bounded). After the last piece starts
-the search runs in chunks until the envelope ``sum_k |M_k| exp(Re(lambda_k) s)`` shows
-that no later value can beat those found, or falls below ``1e-14`` of the output's
-scale.
+on a grid of 8 samples per period of the fastest of the modes and the input and
+refined by Newton's method with the exact curvature; a sample that is a discrete
+extremum with no sign change beside it (two close roots in one interval) is refined by
+Newton from the sample. A bracket is refined only if its extremum could beat the
+sampled one (``|q''|`` is bounded). After the last piece starts the search runs in
+chunks until the envelope ``sum_k |M_k| exp(Re(lambda_k) s)`` shows that no later value
+can beat those found, or falls below ``1e-14`` of the output's scale; the grid there
+resolves only the modes still above ``1e-14`` of the scale.
 
 Every point of a sweep over speed has the same number of segments, so the whole sweep
 is solved at once: arrays have a leading axis of points.
@@ -42,10 +44,10 @@ from suspension_ctrl.errors import ParameterError, SimulationError
 from suspension_ctrl.models.contract import Model
 from suspension_ctrl.roots import bracketed_newton
 
-_SAMPLES_PER_PERIOD = 16
+_SAMPLES_PER_PERIOD = 8
 _SETTLE = 1e-14
 _EIG_CONDITION_LIMIT = 1e8
-_CHUNK = 128  # grid intervals per chunk of the tail
+_CHUNK = 64  # grid intervals per chunk of the tail
 _GRID_BUDGET = 20_000_000
 _WORK = 2_000_000  # complex products per block of grid evaluation
 
@@ -239,9 +241,11 @@ class SegmentedSolution:
             shape = (*s.shape, js.size)
             return val.reshape(shape), der.reshape(shape)
         e = np.exp(self.lam_f[None, None, :] * s[..., None])  # (R, S, k)
-        amp = self.amp[p, g][:, js, :]  # (R, J, n)
-        val = np.einsum("rsn,rjn->rsj", e, amp).real
-        der = np.einsum("rsn,rjn->rsj", e, amp * self.lam_f).real
+        amp = self.amp[p, g][:, js, :]  # (R, J, k)
+        both = np.concatenate([amp, amp * self.lam_f], axis=1)  # value and slope rows
+        vd = np.matmul(e, both.transpose(0, 2, 1)).real  # (R, S, 2J)
+        nj = js.size
+        val, der = vd[..., :nj], vd[..., nj:]
         iw = 1j * self.omega[p][:, None, None]
         if np.any(self.ff[p, g][:, js] != 0):
             e_in = self.ff[p, g][:, None, js] * np.exp(iw * s[..., None])
@@ -341,7 +345,7 @@ class SegmentedSolution:
         used = 0
         while np.any(open_):
             pts = np.flatnonzero(open_)
-            span = _CHUNK * h[pts]
+            span = _CHUNK * self._tail_step(pts, tail_g[pts], js, lo[pts], scale[pts])
             self._search("r", pts, tail_g[pts], lo[pts], lo[pts] + span,
                          np.full(pts.size, _CHUNK), js)
             used += _CHUNK * pts.size
@@ -361,6 +365,24 @@ class SegmentedSolution:
                                 when["pmin"][:, jj], best["rmax"][:, jj], when["rmax"][:, jj],
                                 best["rmin"][:, jj], when["rmin"][:, jj]))
         return out
+
+    def _tail_step(self, p: np.ndarray, g: np.ndarray, js: np.ndarray, s: np.ndarray,
+                   scale: np.ndarray) -> np.ndarray:
+        """Grid step after the passage from ``s`` on: 8 samples per period of the
+        fastest mode whose part of any output is still above ``1e-14`` of its scale.
+
+        A mode below that bound from ``s`` on changes no value beyond rounding (nor, by
+        ``|lambda|`` times as much, any slope), so the grid need not resolve it.
+        """
+        if not self.modal:
+            return TWO_PI / (_SAMPLES_PER_PERIOD * np.abs(self.lam).max()) * np.ones(p.size)
+        part = np.abs(self.amp[p, g][:, js, :]).max(axis=1)  # (N, k)
+        part = part * np.exp(self.lam_f.real[None, :] * s[:, None])
+        q_inf = np.abs(self.q0[p, g][:, js]).max(axis=1)
+        live = part > _SETTLE * np.maximum(scale.max(axis=1), q_inf)[:, None]
+        fastest = np.where(live, np.abs(self.lam_f)[None, :], 0.0).max(axis=1)
+        fastest = np.where(fastest > 0, fastest, np.abs(self.lam_f).min())
+        return TWO_PI / (_SAMPLES_PER_PERIOD * fastest)
 
     def _search(self, phase: str, p: np.ndarray, g: np.ndarray, lo: np.ndarray,
                 hi: np.ndarray, counts: np.ndarray, js: np.ndarray) -> None:
