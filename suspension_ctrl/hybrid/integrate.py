@@ -35,13 +35,12 @@ from suspension_ctrl import validation as v
 from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.errors import ParameterError, SimulationError
 from suspension_ctrl.hybrid.dampers import (
-    PHASES,
     Damper,
     ForceLaw,
     PiecewiseAffine,
 )
-from suspension_ctrl.hybrid.plants import Plant
-from suspension_ctrl.hybrid.segments import Mode, build_mode, segment
+from suspension_ctrl.hybrid.plants import HybridPlant, Plant, general_plant
+from suspension_ctrl.hybrid.segments import Mode, Phase, build_mode, segment, versed_sine_phases
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -72,15 +71,21 @@ class ChatteringError(SimulationError):
 class SegmentRecord:
     """One exact segment: local solution of ``mode`` from ``state`` at ``start``.
 
-    Times are ``theta = wn t``.
+    Times are ``theta = wn t``. ``region`` is the damper's region (an int) for a plant
+    with one damper, the tuple of every damper's region otherwise.
     """
 
     start: float
     end: float
     phase: str
-    region: int
+    region: int | tuple[int, ...]
     label: str
     state: np.ndarray
+
+    @property
+    def regions(self) -> tuple[int, ...]:
+        """Every damper's region, as a tuple."""
+        return self.region if isinstance(self.region, tuple) else (self.region,)
 
 
 @dataclass(frozen=True)
@@ -103,6 +108,11 @@ class HybridResponse:
     switch_residuals : ndarray
         The event function (relative velocity minus the breakpoint crossed) at each
         switch, in velocity units of the plant.
+    switch_ports : tuple of str
+        The damper that switched at each switch (its port's name).
+    phase_times : ndarray
+        When the set of wheels on the bump changes (each wheel's bump start and end),
+        in the result's time unit; the last is the end of the bump for the last wheel.
     modes : tuple of str
         Label of each segment's mode, ``"<phase>: <region>"``.
     maxima, minima : dict of str to float
@@ -139,6 +149,8 @@ class HybridResponse:
     settle_bound: dict[str, float] = field(default_factory=dict)
     time_unit: str = "t/tp"
     scales: dict[str, float] = field(default_factory=dict)
+    switch_ports: tuple[str, ...] = ()
+    phase_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _time_scale: float = 1.0
     _modes: dict = field(default_factory=dict, repr=False)
     _end_theta: float = 0.0
@@ -185,8 +197,9 @@ class HybridResponse:
             sel = (which == k) & (theta >= 0)
             if not sel.any():
                 continue
-            seg = segment(self._modes[(rec.phase, rec.region)], rec.state, self.ratio)
-            out[:, sel] = seg.values(theta[sel] - rec.start, 0)[1:]
+            mode = self._modes[(rec.phase, rec.regions)]
+            seg = segment(mode, rec.state, self.ratio)
+            out[:, sel] = seg.values(theta[sel] - rec.start, 0)[mode.n_ports:]
         out[:, theta < 0] = 0.0
         return {name: out[j] * self.scales.get(name, 1.0)
                 for j, name in enumerate(self.outputs)}
@@ -225,10 +238,10 @@ class HybridResponse:
 # --- the loop ----------------------------------------------------------------------
 
 
-def _derivatives(mode: Mode, w: np.ndarray, order: int = 5) -> np.ndarray:
-    """Relative velocity and its derivatives ``0..order`` at ``w`` in ``mode``."""
+def _derivatives(mode: Mode, w: np.ndarray, port: int = 0, order: int = 5) -> np.ndarray:
+    """Relative velocity of damper ``port`` and its derivatives ``0..order`` at ``w``."""
     out = np.empty(order + 1)
-    row = mode.cw[0]
+    row = mode.cw[port]
     x = w
     for k in range(order + 1):
         out[k] = row @ x
@@ -236,13 +249,13 @@ def _derivatives(mode: Mode, w: np.ndarray, order: int = 5) -> np.ndarray:
     return out
 
 
-def _leaves(mode: Mode, w: np.ndarray, sign: float) -> bool | None:
-    """Whether the relative velocity moves in direction ``sign`` from ``w`` in ``mode``.
+def _leaves(mode: Mode, w: np.ndarray, sign: float, port: int = 0) -> bool | None:
+    """Whether damper ``port``'s relative velocity moves in direction ``sign`` from ``w``.
 
     ``None`` when every derivative up to order 5 vanishes (no direction).
     """
-    d = _derivatives(mode, w)
-    scale = mode.row_norm * float(np.sqrt(w @ w))
+    d = _derivatives(mode, w, port)
+    scale = float(mode.row_norm[port]) * float(np.sqrt(w @ w))
     mnorm = mode.m_norm
     for k in range(1, d.size):
         if abs(d[k]) > 1e-10 * scale * mnorm**k:
@@ -251,50 +264,73 @@ def _leaves(mode: Mode, w: np.ndarray, sign: float) -> bool | None:
 
 
 class _Run:
-    def __init__(self, plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float,
-                 max_switches: int) -> None:
+    def __init__(self, plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]],
+                 ratio: float, max_switches: int, phases: list[Phase]) -> None:
         self.plant = plant
-        self.laws = laws
+        self.nport = plant.n_ports
         self.r = ratio
-        self.end = TWO_PI / ratio
-        self.modes: dict[tuple[str, int], Mode] = {}
+        self.phases = phases
+        self.end = phases[-1].start  # the last wheel leaves the bump
+        # each phase's law of each damper: "during" while its own wheel is on the bump
+        self.phase_laws = [
+            tuple(laws[p]["during" if ph.on[plant.port_wheels[p]] else "after"]
+                  for p in range(self.nport))
+            for ph in phases]
+        self.modes: dict[tuple[str, tuple[int, ...]], Mode] = {}
+        self._by_index: dict[tuple[int, tuple[int, ...]], Mode] = {}
         self.max_switches = max_switches
         self.theta = 0.0
         self.settle_bound = np.full(len(plant.outputs), np.inf)
-        self.plant_key = hash((plant.name, *(np.asarray(m).tobytes() for m in (
-            plant.a, plant.bu, plant.e, plant.g, plant.h, plant.c, plant.d, plant.cf))))
+        self.plant_key = plant.key()
         self.subdivisions = 0
         p = len(plant.outputs)
         self.vmax = np.full((2, p), -np.inf)
         self.vmin = np.full((2, p), np.inf)
         self.tmax = np.zeros((2, p))
         self.tmin = np.zeros((2, p))
+        if plant.energy is None:
+            raise ParameterError("the plant has no energy matrix: the run could not stop")
         pinv = np.linalg.inv(plant.energy)
-        after = laws["after"]
-        norm_c = np.sqrt(np.einsum("ij,jk,ik->i", plant.c, pinv, plant.c))
-        norm_g = math.sqrt(plant.g @ pinv @ plant.g)
-        self.bound_k = norm_c + np.abs(plant.cf) * after.max_slope * norm_g
-        self.bound_f = np.abs(plant.cf) * after.jump
+        after = self.phase_laws[-1]
+        norm_c = np.sqrt(np.abs(np.einsum("ij,jk,ik->i", plant.c, pinv, plant.c)))
+        norm_g = np.sqrt(np.abs(np.einsum("ij,jk,ik->i", plant.g, pinv, plant.g)))
+        slopes = np.array([law.max_slope for law in after])
+        jumps = np.array([law.jump for law in after])
+        self.bound_k = norm_c + np.abs(plant.cf) @ (slopes * norm_g)
+        self.bound_f = np.abs(plant.cf) @ jumps
 
-    def mode(self, phase: str, region: int) -> Mode:
-        key = (phase, region)
-        if key not in self.modes:
-            law = self.laws[phase]
-            shared = (self.plant_key, phase, float(law.slopes[region]),
-                      float(law.intercepts[region]), *law.bounds(region), law.labels[region],
-                      self.r if phase == "during" else None)
+    def velocity(self, phase_i: int, w: np.ndarray) -> np.ndarray:
+        """Every damper's relative velocity at ``w`` in phase ``phase_i``."""
+        ph = self.phases[phase_i]
+        pl = self.plant
+        n = pl.n
+        return pl.g @ w[:n] + pl.h @ (ph.uc * w[n] + ph.us * w[n + 1] + ph.u0 * w[n + 2])
+
+    def mode(self, phase_i: int, region: tuple[int, ...]) -> Mode:
+        key = (phase_i, region)
+        if key not in self._by_index:
+            laws = self.phase_laws[phase_i]
+            ph = self.phases[phase_i]
+            shared = (self.plant_key, ph.label, ph.rotating, ph.u0.tobytes(), ph.uc.tobytes(),
+                      ph.us.tobytes(),
+                      *((float(law.slopes[k]), float(law.intercepts[k]), *law.bounds(k),
+                         law.labels[k]) for law, k in zip(laws, region, strict=True)),
+                      self.r if ph.rotating else None)
             mode = _MODE_CACHE.get(shared)
             if mode is None:
                 if len(_MODE_CACHE) > 4096:
                     _MODE_CACHE.clear()
-                mode = build_mode(self.plant, law, phase, region, self.r)
+                mode = build_mode(self.plant, ph, laws, region, self.r)
                 _MODE_CACHE[shared] = mode
-            self.modes[key] = mode
-        return self.modes[key]
+            self._by_index[key] = mode
+            self.modes[(ph.label, region)] = mode
+        return self._by_index[key]
 
-    def choose(self, phase: str, w: np.ndarray, vel: float, moving: float | None) -> int:
-        """Region to continue in from state ``w`` with relative velocity ``vel``."""
-        law = self.laws[phase]
+    def choose(self, phase_i: int, region: tuple[int, ...], port: int, w: np.ndarray,
+               vel: float, moving: float | None) -> int:
+        """Region of damper ``port`` to continue in from ``w`` (the others' regions as in
+        ``region``) with its relative velocity ``vel``."""
+        law = self.phase_laws[phase_i][port]
         k = law.region(vel)
         edges = law.edges
         on = np.flatnonzero(np.abs(edges - vel) <= 1e-12 * max(1.0, abs(vel)))
@@ -302,8 +338,14 @@ class _Run:
             return k
         e = int(on[0])
         above, below = e + 1, e
-        up = _leaves(self.mode(phase, above), w, +1.0)
-        down = _leaves(self.mode(phase, below), w, -1.0)
+
+        def with_port(j: int) -> tuple[int, ...]:
+            return tuple(j if q == port else x for q, x in enumerate(region))
+
+        up = _leaves(self.mode(phase_i, with_port(above)), w, +1.0, port)
+        down = _leaves(self.mode(phase_i, with_port(below)), w, -1.0, port)
+        name = self.plant.ports[port]
+        which = "" if self.nport == 1 else f" {name!r}"
         if moving is not None:
             first = (above, below) if moving > 0 else (below, above)
             ok = {above: up, below: down}
@@ -312,9 +354,9 @@ class _Run:
                     break
             else:
                 raise ChatteringError(
-                    f"at theta = {self.theta:.12g} the trajectory is held on the damper's "
-                    f"breakpoint v = {edges[e]:g}: neither side's dynamics leave it (the "
-                    "force jumps there, as with dry friction); the exact event-driven "
+                    f"at theta = {self.theta:.12g} the trajectory is held on the damper"
+                    f"{which}'s breakpoint v = {edges[e]:g}: neither side's dynamics leave it "
+                    "(the force jumps there, as with dry friction); the exact event-driven "
                     "solution would chatter"
                 )
             return cand
@@ -326,29 +368,31 @@ class _Run:
             return above
         raise ChatteringError(
             f"at theta = {self.theta:.12g} the trajectory is held on the breakpoint "
-            f"v = {edges[e]:g} from the start"
+            f"v = {edges[e]:g} of the damper{which} from the start"
         )
 
-    def record(self, phase_i: int, seg, tau: np.ndarray, t0: float) -> None:
-        vals = seg.values(tau, 0)[1:]
-        imax = np.argmax(vals, axis=1)
-        imin = np.argmin(vals, axis=1)
-        j = np.arange(vals.shape[0])
-        hi, lo = vals[j, imax], vals[j, imin]
-        upd = hi > self.vmax[phase_i]
-        self.vmax[phase_i, upd] = hi[upd]
-        self.tmax[phase_i, upd] = t0 + tau[imax[upd]]
-        upd = lo < self.vmin[phase_i]
-        self.vmin[phase_i, upd] = lo[upd]
-        self.tmin[phase_i, upd] = t0 + tau[imin[upd]]
+    def choose_all(self, phase_i: int, w: np.ndarray, vel: np.ndarray) -> tuple[int, ...]:
+        """Every damper's region from ``w`` (at a phase's start: none is moving)."""
+        laws = self.phase_laws[phase_i]
+        region = tuple(law.region(float(x)) for law, x in zip(laws, vel, strict=True))
+        for _ in range(self.nport + 1):  # a damper's direction may hang on the others'
+            new = region
+            for p in range(self.nport):
+                new = tuple(self.choose(phase_i, new, p, w, float(vel[p]), None) if q == p
+                            else x for q, x in enumerate(new))
+            if new == region:
+                break
+            region = new
+        return region
 
     def best(self) -> tuple[np.ndarray, np.ndarray]:
         return self.vmax.max(axis=0), self.vmin.min(axis=0)
 
 
-def _newton_root(seg, sign: float, edge: float, a: float, b: float) -> float:
-    """Root of ``sign (v - edge)`` in ``[a, b]`` where it goes from > 0 to <= 0."""
-    idx = np.zeros(1, int)
+def _newton_root(seg, sign: float, edge: float, a: float, b: float, row: int = 0) -> float:
+    """Root of ``sign (v - edge)`` in ``[a, b]`` where it goes from > 0 to <= 0 (``v`` is
+    row ``row``)."""
+    idx = np.full(1, row, int)
     lo, hi = a, b
     t = 0.5 * (a + b)
     for _ in range(_NEWTON_ITER):
@@ -379,28 +423,33 @@ def _exit_side(seg, idx, sign: float, edge: float, t: float, hi: float) -> float
 
 
 def _first_exit(seg, tau: np.ndarray, vel: np.ndarray, dvel: np.ndarray, mode: Mode,
-                start_edge: float | None) -> tuple[float, float] | None:
-    """First time in ``tau`` the relative velocity leaves ``(mode.lo, mode.hi)``.
+                start_edges: Sequence[float | None] | None
+                ) -> tuple[float, int, float] | None:
+    """First time in ``tau`` any damper's relative velocity leaves its region.
 
-    Returns ``(time, edge)`` or ``None``.
+    ``vel`` and ``dvel`` are ``(P, T)``: each damper's relative velocity and its rate.
+    Returns ``(time, damper, edge)`` or ``None``.
     """
-    best: tuple[float, float] | None = None
-    for edge, sign in ((mode.lo, 1.0), (mode.hi, -1.0)):
-        if not math.isfinite(edge):
-            continue
-        s = sign * (vel - edge)
-        floor = 0.0
-        if start_edge is not None and edge == start_edge and tau[0] == 0.0:
-            floor = _NOISE * max(float(seg.scale[0]), abs(edge))
-        limit = best[0] if best else np.inf
-        hit = _first_crossing(seg, tau, s, sign * dvel, sign, edge, limit, floor=floor)
-        if hit is not None and (best is None or hit < best[0]):
-            best = (hit, edge)
+    best: tuple[float, int, float] | None = None
+    for p in range(mode.n_ports):
+        start_edge = None if start_edges is None else start_edges[p]
+        for edge, sign in ((float(mode.lo[p]), 1.0), (float(mode.hi[p]), -1.0)):
+            if not math.isfinite(edge):
+                continue
+            s = sign * (vel[p] - edge)
+            floor = 0.0
+            if start_edge is not None and edge == start_edge and tau[0] == 0.0:
+                floor = _NOISE * max(float(seg.scale[p]), abs(edge))
+            limit = best[0] if best else np.inf
+            hit = _first_crossing(seg, tau, s, sign * dvel[p], sign, edge, limit, floor=floor,
+                                  row=p)
+            if hit is not None and (best is None or hit < best[0]):
+                best = (hit, p, edge)
     return best
 
 
 def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0,
-                    floor: float = 0.0) -> float | None:
+                    floor: float = 0.0, row: int = 0) -> float | None:
     """First root of ``s = sign (v - edge)`` on grid ``tau`` (``s[0] > 0``; ``ds = s'``).
 
     With ``floor > 0`` the run starts on the edge: while ``|s| <= floor`` (rounding:
@@ -424,18 +473,18 @@ def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0,
         flat = (np.sign(ds[:stop]) * np.sign(ds[1:stop + 1]) <= 0)
         cand = np.flatnonzero(flat | (low <= 0))
         if cand.size:
-            b2 = seg.bound(ta[cand], tb[cand], 2)[0] * h2[cand]
+            b2 = seg.bound(ta[cand], tb[cand], 2)[row] * h2[cand]
             cand = cand[low[cand] <= b2]
         if cand.size:
             for i in cand:
                 if tau[i] >= limit:
                     break
                 sub = np.linspace(tau[i], tau[i + 1], _SUBDIVIDE + 1)
-                ss = sign * (seg.values(sub, 0)[0] - edge)
-                dss = sign * seg.values(sub, 1)[0]
+                ss = sign * (seg.values(sub, 0)[row] - edge)
+                dss = sign * seg.values(sub, 1)[row]
                 ss[0] = s[i]
                 hit = _first_crossing(seg, sub, ss, dss, sign, edge, limit, depth + 1,
-                                      floor=floor if i == 0 else 0.0)
+                                      floor=floor if i == 0 else 0.0, row=row)
                 if hit is not None:
                     return hit
     if not neg.size:
@@ -443,7 +492,7 @@ def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0,
     i = stop
     if tau[i] >= limit:
         return None
-    return _newton_root(seg, sign, edge, float(tau[i]), float(tau[i + 1]))
+    return _newton_root(seg, sign, edge, float(tau[i]), float(tau[i + 1]), row)
 
 
 def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
@@ -451,7 +500,8 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     """Update the running extremes with the segment's values on ``[tau[0], tau[-1]]``."""
     from suspension_ctrl.roots import bracketed_newton, cubic_max
 
-    q, dq = vals[1:], d1[1:]
+    npt = run.nport
+    q, dq = vals[npt:], d1[npt:]
     p = q.shape[0]
     jmax, jmin = np.argmax(q, axis=1), np.argmin(q, axis=1)
     rows = np.arange(p)
@@ -465,13 +515,13 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     rr, ii = np.nonzero(np.sign(dq[:, :-1]) * np.sign(dq[:, 1:]) < 0)
     if rr.size:
         def slope(a, t):
-            return seg.rows(rr[a] + 1, t, 1), seg.rows(rr[a] + 1, t, 2)
+            return seg.rows(rr[a] + npt, t, 1), seg.rows(rr[a] + npt, t, 2)
 
         root, _, _, _ = bracketed_newton(
             slope, tau[ii], tau[ii + 1], dq[rr, ii], dq[rr, ii + 1],
             step_tol=1e-15, width_tol=4e-16, max_iter=40,
         )
-        val = seg.rows(rr + 1, root, 0)
+        val = seg.rows(rr + npt, root, 0)
         for sgn, target, tt in ((1.0, run.vmax, run.tmax), (-1.0, run.vmin, run.tmin)):
             order = np.argsort(sgn * val)  # ascending; last write wins = most extreme
             for k in order:
@@ -489,9 +539,9 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     if not no_change.any():
         return
     h = tb - ta
-    m3 = seg.bound(ta, tb, 3)[1:]
-    d2 = seg.values(tau, 2)[1:]
-    noise = (_NOISE * seg.scale[1:])[:, None]
+    m3 = seg.bound(ta, tb, 3)[npt:]
+    d2 = seg.values(tau, 2)[npt:]
+    noise = (_NOISE * seg.scale[npt:])[:, None]
     hi_best, lo_best = run.best()
     # cheap screen: the linear interpolant plus a curvature bound
     m2 = np.maximum(np.abs(d2[:, :-1]), np.abs(d2[:, 1:])) + 0.5 * m3 * h[None, :]
@@ -533,41 +583,55 @@ def _grid(seg, a: float, b: float) -> np.ndarray:
     return np.linspace(a, b, n + 1)
 
 
-def run_exact(plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float, *,
-              max_switches: int = 20000, until: float = 0.0
-              ) -> tuple[_Run, list[SegmentRecord], list, list]:
-    """Event-driven exact solution; returns the run state, segments and switches."""
-    run = _Run(plant, laws, ratio, max_switches)
+def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ratio: float,
+              *, max_switches: int = 20000, until: float = 0.0
+              ) -> tuple[_Run, list[SegmentRecord], list, list[Phase]]:
+    """Event-driven exact solution; returns the run state, segments, switches and phases.
+
+    ``laws[p]`` is damper ``p``'s law in each phase (``"during"`` while its own wheel is
+    on the bump, ``"after"`` otherwise). A switch is ``(theta, residual, damper)``.
+    """
+    phases = versed_sine_phases(plant, ratio)
+    run = _Run(plant, laws, ratio, max_switches, phases)
     n = plant.n
+    npt = plant.n_ports
     w = np.zeros(n + 3)
     w[n] = 1.0  # cos(0)
     w[n + 2] = 1.0
     theta = 0.0
     run.theta = 0.0
-    phase = "during"
-    region = run.choose(phase, w, 0.0, None)
-    start_edge = _edge_at(run.laws[phase], 0.0)
+    pi = 0
+    phase = phases[0]
+    vel = run.velocity(pi, w)
+    region = run.choose_all(pi, w, vel)
+    start_edges = [_edge_at(law, float(x)) for law, x in zip(run.phase_laws[pi], vel,
+                                                             strict=True)]
     segments: list[SegmentRecord] = []
-    switches: list[tuple[float, float]] = []
+    switches: list[tuple[float, float, int]] = []
     tiny_run = 0
+
+    def label(reg: tuple[int, ...]) -> int | tuple[int, ...]:
+        return reg[0] if npt == 1 else reg
+
     while True:
-        mode = run.mode(phase, region)
+        mode = run.mode(pi, region)
         seg = segment(mode, w, ratio)
-        segments.append(SegmentRecord(theta, theta, phase, region, mode.label, w.copy()))
-        phase_i = PHASES.index(phase)
+        segments.append(SegmentRecord(theta, theta, phase.label, label(region), mode.label,
+                                      w.copy()))
+        phase_i = 0 if phase.rotating else 1
         local = 0.0
         chunk_h = TWO_PI / max(seg.fastest, 1e-12) / _SAMPLES_PER_PERIOD * _CHUNK
         covered_undamped = 0.0
         exit_hit = None
         while True:
             end_local = local + chunk_h
-            if phase == "during":
-                end_local = min(end_local, run.end - theta)
+            if phase.rotating:
+                end_local = min(end_local, phase.end - theta)
             tau = _grid(seg, local, end_local)
             vals = seg.values(tau, 0)
             d1 = seg.values(tau, 1)
-            hit = _first_exit(seg, tau, vals[0], d1[0], mode,
-                              start_edge if local == 0.0 else None)
+            hit = _first_exit(seg, tau, vals[:npt], d1[:npt], mode,
+                              start_edges if local == 0.0 else None)
             if hit is not None:
                 t_hit = hit[0]
                 keep = tau < t_hit
@@ -581,9 +645,9 @@ def run_exact(plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float, *,
                 break
             _extremes(run, phase_i, seg, tau, vals, d1, theta)
             local = end_local
-            if phase == "during" and theta + local >= run.end * (1 - 1e-15):
+            if phase.rotating and theta + local >= phase.end * (1 - 1e-15):
                 break
-            if phase == "after":
+            if not phase.rotating:
                 if theta + local >= until and _settled(run, seg.state(local)):
                     break
                 if not mode.damped:
@@ -600,40 +664,51 @@ def run_exact(plant: Plant, laws: dict[str, PiecewiseAffine], ratio: float, *,
                             "exact peak search has no end; add damping"
                         )
         w_end = seg.state(local)
-        segments[-1] = SegmentRecord(theta, theta + local, phase, region, mode.label,
-                                     segments[-1].state)
+        segments[-1] = SegmentRecord(theta, theta + local, phase.label, label(region),
+                                     mode.label, segments[-1].state)
         theta = theta + local
         run.theta = theta
         if exit_hit is None:
-            if phase == "during":
-                # bump's end: switch phase, keep the region (input generator off)
+            if phase.rotating:
+                # a wheel reaches or leaves the bump: the inputs change, the generator
+                # runs on until the last wheel is off (then it is switched off)
+                pi += 1
+                phase = phases[pi]
                 w = w_end.copy()
-                w[n] = w[n + 1] = 0.0
-                theta = run.end
-                phase = "after"
-                vel = float(run.mode(phase, region).cw[0] @ w)
-                region = run.choose(phase, w, vel, None)
-                start_edge = _edge_at(run.laws[phase], vel)
+                theta = phase.start
+                run.theta = theta
+                if phase.rotating:
+                    w[n], w[n + 1] = math.cos(ratio * theta), math.sin(ratio * theta)
+                else:
+                    w[n] = w[n + 1] = 0.0
+                vel = run.velocity(pi, w)
+                region = run.choose_all(pi, w, vel)
+                start_edges = [_edge_at(law, float(x))
+                               for law, x in zip(run.phase_laws[pi], vel, strict=True)]
                 continue
             break
-        edge = exit_hit[1]
-        moving = 1.0 if edge == mode.hi else -1.0
+        _, port, edge = exit_hit
+        moving = 1.0 if edge == mode.hi[port] else -1.0
         w = w_end
-        vel = float(mode.cw[0] @ w)
-        switches.append((theta, vel - edge))
-        region = run.choose(phase, w, edge, moving)
-        start_edge = edge
+        vel = mode.cw[:npt] @ w
+        switches.append((theta, float(vel[port]) - edge, port))
+        vel[port] = edge
+        region = tuple(run.choose(pi, region, port, w, edge, moving) if q == port else x
+                       for q, x in enumerate(region))
+        start_edges = [edge if q == port else _edge_at(law, float(vel[q]))
+                       for q, law in enumerate(run.phase_laws[pi])]
         tiny_run = tiny_run + 1 if local <= 1e-9 * max(theta, 1.0) else 0
         if tiny_run > 50:
             raise ChatteringError(
                 f"switches accumulate near theta = {theta:.12g} (more than 50 within "
-                f"{1e-9 * max(theta, 1.0):.3g}): the damper chatters"
+                f"{1e-9 * max(theta, 1.0):.3g}): the damper"
+                f"{'' if npt == 1 else ' ' + repr(plant.ports[port])} chatters"
             )
         if len(switches) > max_switches:
             raise SimulationError(f"more than {max_switches} damper switches; stopping")
-        if phase == "after" and theta >= until and _settled(run, w):
+        if not phase.rotating and theta >= until and _settled(run, w):
             break
-    return run, segments, switches, []
+    return run, segments, switches, phases
 
 
 def _edge_at(law: PiecewiseAffine, vel: float) -> float | None:
@@ -646,7 +721,7 @@ def _settled(run: _Run, w: np.ndarray) -> bool:
     """Whether no later value of any output can exceed the extremes found."""
     n = run.plant.n
     x = w[:n]
-    energy = 0.5 * x @ run.plant.energy @ x
+    energy = 0.5 * x @ run.plant.energy @ x  # every wheel is past the bump here
     bound = math.sqrt(max(2.0 * energy, 0.0)) * run.bound_k + run.bound_f
     hi, lo = run.best()
     peak = np.maximum(np.abs(hi), np.abs(lo))
@@ -722,13 +797,24 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, until: float = 0.0,
     laws = {k: _without_null_edges(law) for k, law in damper.characteristic().items()}
     _check_laws(laws)
     until = v.nonnegative_scalar("until", until)
-    run, segs, switches, _ = run_exact(plant, laws, r, max_switches=max_switches,
-                                       until=until * TWO_PI / r)
-    return _result(plant, run, segs, switches, r, time_scale=r / TWO_PI, time_unit="t/tp",
-                   scales={})
+    gp = _GENERAL.get(id(plant))
+    if gp is None or gp[0] is not plant:
+        if len(_GENERAL) > 64:
+            _GENERAL.clear()
+        gp = (plant, general_plant(plant))
+        _GENERAL[id(plant)] = gp
+    run, segs, switches, phases = run_exact(gp[1], [laws], r, max_switches=max_switches,
+                                            until=until * TWO_PI / r)
+    return _result(gp[1], run, segs, switches, phases, r, time_scale=r / TWO_PI,
+                   time_unit="t/tp", scales={})
 
 
-def _result(plant, run, segs, switches, r, time_scale, time_unit, scales) -> HybridResponse:
+#: One-damper plants in the general form, by identity (sweeps reuse the same plant).
+_GENERAL: dict[int, tuple[Plant, HybridPlant]] = {}
+
+
+def _result(plant: HybridPlant, run: _Run, segs, switches, phases, r, time_scale, time_unit,
+            scales, velocity_scale: float = 1.0) -> HybridResponse:
     names = plant.outputs
     hi, lo = run.best()
     imax = np.argmax(run.vmax, axis=0)
@@ -747,7 +833,9 @@ def _result(plant, run, segs, switches, r, time_scale, time_unit, scales) -> Hyb
     return HybridResponse(
         plant=plant.name, ratio=r, outputs=names, segments=tuple(segs),
         switch_times=np.array([s[0] for s in switches]) * time_scale,
-        switch_residuals=np.array([s[1] for s in switches]),
+        switch_residuals=np.array([s[1] for s in switches]) * velocity_scale,
+        switch_ports=tuple(plant.ports[s[2]] for s in switches),
+        phase_times=np.array([ph.start for ph in phases[1:]]) * time_scale,
         modes=tuple(f"{s.phase}: {s.label}" for s in segs),
         maxima=d(hi), minima=d(lo), max_times=d(tmax, False), min_times=d(tmin, False),
         primary=d(prim), residual=d(resid), settle_bound=d(run.settle_bound),

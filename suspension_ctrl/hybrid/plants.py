@@ -150,3 +150,94 @@ def quarter_car_plant(mass_ratio: float = 0.1, stiffness_ratio: float = 10.0) ->
     return Plant("quarter-car", a, bu, e, np.array([0.0, 1.0, 0.0, -1.0]), np.zeros(3),
                  (*QC_OUTPUTS, "damper_force"), cx, du, cf, energy, float(cc),
                  {"mass_ratio": mr, "stiffness_ratio": kr})
+
+
+#: Order of the time derivative each road signal carries.
+SIGNAL_ORDER = {"displacement": 0, "velocity": 1, "acceleration": 2}
+
+
+@dataclass(frozen=True, eq=False)
+class HybridPlant:
+    """A linear plant with any number of damper slots and road inputs (normalised).
+
+    The form every exact run uses (:class:`Plant` is the one-slot case)::
+
+        x' = A x + Bu u + Bf f,      v = G x + H u,      q = C x + D u + Cf f
+
+    with the road inputs ``u`` (each the displacement, velocity or acceleration of the
+    versed sine under one wheel, delayed by that wheel's ``delays``) and one tension
+    force ``f_p(v_p)`` per slot, ``v_p`` being that slot's relative velocity. Time is
+    ``theta = wn t`` with the plant's reference frequency ``wn``; the bump's height
+    is 1.
+
+    Attributes
+    ----------
+    name : str
+        A label.
+    a, bu, bf : ndarray
+        ``(n, n)``, ``(n, k)``, ``(n, P)``: dynamics without the dampers, road columns
+        and force columns.
+    g, h : ndarray
+        ``(P, n)`` and ``(P, k)``: each slot's relative velocity.
+    c, d, cf : ndarray
+        ``(p, n)``, ``(p, k)``, ``(p, P)``: outputs.
+    outputs : tuple of str
+        Output names.
+    signals : tuple of (int, int)
+        For each road input, ``(wheel, order)``: the wheel it is under and the order of
+        the derivative of the road height it carries (0, 1, 2).
+    delays : tuple of float
+        When each wheel reaches the bump [theta].
+    ports : tuple of str
+        Name of each damper slot.
+    port_wheels : tuple of int
+        The wheel whose passage switches each slot's damper switched at the bump.
+    energy : ndarray or None
+        ``P`` of the stored energy ``x^T P x / 2`` once every wheel is past the bump
+        (non-increasing for dissipative damper forces); ``None`` when not known.
+    """
+
+    name: str
+    a: np.ndarray
+    bu: np.ndarray
+    bf: np.ndarray
+    g: np.ndarray
+    h: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    cf: np.ndarray
+    outputs: tuple[str, ...]
+    signals: tuple[tuple[int, int], ...]
+    delays: tuple[float, ...] = (0.0,)
+    ports: tuple[str, ...] = ("damper",)
+    port_wheels: tuple[int, ...] = (0,)
+    energy: np.ndarray | None = None
+
+    @property
+    def n(self) -> int:
+        """Number of states."""
+        return self.a.shape[0]
+
+    @property
+    def n_ports(self) -> int:
+        """Number of damper slots."""
+        return self.bf.shape[1]
+
+    def output_index(self, name: str) -> int:
+        """Row of output ``name``."""
+        return self.outputs.index(name)
+
+    def key(self) -> int:
+        """A hash of the matrices (for caching modes between runs)."""
+        return hash((self.name, self.signals, self.delays, self.port_wheels,
+                     *(np.asarray(m).tobytes() for m in (
+                         self.a, self.bu, self.bf, self.g, self.h, self.c, self.d, self.cf))))
+
+
+def general_plant(plant: Plant) -> HybridPlant:
+    """The one-slot :class:`Plant` as a :class:`HybridPlant` (one wheel, inputs ``y, y',
+    y''``, force ``-e f``)."""
+    return HybridPlant(
+        plant.name, plant.a, plant.bu, -plant.e[:, None], plant.g[None, :],
+        plant.h[None, :], plant.c, plant.d, plant.cf[:, None], plant.outputs,
+        ((0, 0), (0, 1), (0, 2)), (0.0,), ("damper",), (0,), plant.energy)

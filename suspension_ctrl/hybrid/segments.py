@@ -1,10 +1,12 @@
 """Exact solution of one linear mode of a hybrid plant from any state and bump phase.
 
-Within a mode (a damper region in a phase of the bump) the plant is linear and driven
-by ``cos(r theta)``, ``sin(r theta)`` and constants. The augmented state ``w = (x,
-cos(r theta), sin(r theta), 1)`` (the two input components are zero after the bump)
-obeys ``w' = M w``; every output row (the damper's relative velocity first, then the
-plant's outputs) is ``q = Cw w``.
+Within a mode (a region of every damper in a phase of the bump: which wheels are on it)
+the plant is linear and driven by ``cos(r theta)``, ``sin(r theta)`` and constants: all
+wheels see the same frequency, each with its own delay, so the generator is shared and
+only the input coefficients depend on the phase (:func:`versed_sine_phases`). The
+augmented state ``w = (x, cos(r theta), sin(r theta), 1)`` (the two generator
+components are zero once every wheel is past the bump) obeys ``w' = M w``; every output
+row (the dampers' relative velocities first, then the plant's outputs) is ``q = Cw w``.
 
 :class:`ModalSegment` evaluates ``q`` and its derivatives in closed form,
 
@@ -17,104 +19,206 @@ form (a defective ``A``, or an undamped mode resonating with the bump).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
 
 from suspension_ctrl.hybrid.dampers import PiecewiseAffine
-from suspension_ctrl.hybrid.plants import Plant
+from suspension_ctrl.hybrid.plants import HybridPlant
 
 _EIG_CONDITION_LIMIT = 1e6
 _SHIFT_CONDITION_LIMIT = 1e10
 
 
+@dataclass(frozen=True)
+class Phase:
+    """A stretch of the run over which the same wheels are on the bump.
+
+    Attributes
+    ----------
+    index : int
+        Position in the run's sequence of phases.
+    label : str
+        Its name (``"during"`` and ``"after"`` for one wheel).
+    start, end : float
+        Its times [theta] (``end`` is ``inf`` for the last phase).
+    on : tuple of bool
+        Whether each wheel is on the bump.
+    rotating : bool
+        Whether the input generator ``(cos, sin)`` runs (until the last wheel is off).
+    u0, uc, us : ndarray
+        ``(k,)``: the road inputs are ``u0 + uc cos(r theta) + us sin(r theta)``.
+    """
+
+    index: int
+    label: str
+    start: float
+    end: float
+    on: tuple[bool, ...]
+    rotating: bool
+    u0: np.ndarray
+    uc: np.ndarray
+    us: np.ndarray
+
+    @property
+    def final(self) -> bool:
+        """Whether every wheel is past the bump."""
+        return not self.rotating
+
+
+def versed_sine_phases(plant: HybridPlant, ratio: float) -> list[Phase]:
+    """The phases of ``plant`` crossing the versed sine ``y = (1 - cos(r theta)) / 2``.
+
+    Wheel ``j`` is on the bump for ``delays[j] <= theta <= delays[j] + 2 pi / r``; its
+    inputs there are the versed sine delayed by ``delays[j]``, written over the shared
+    generator ``(cos(r theta), sin(r theta), 1)``, and zero elsewhere.
+    """
+    r = ratio
+    dur = 2.0 * np.pi / r
+    delays = np.asarray(plant.delays, float)
+    times = np.unique(np.concatenate([[0.0], delays, delays + dur]))
+    keep = [0]
+    for i in range(1, times.size):  # merge boundaries closer than rounding
+        if times[i] - times[keep[-1]] > 1e-12 * max(times[i], 1.0):
+            keep.append(i)
+    times = times[keep]
+    single = delays.size == 1
+    phases = []
+    k = len(plant.signals)
+    for i, t0 in enumerate(times):
+        t1 = float(times[i + 1]) if i + 1 < times.size else np.inf
+        mid = 0.5 * (t0 + t1) if np.isfinite(t1) else np.inf
+        on = tuple(bool(d <= mid <= d + dur) for d in delays)
+        rotating = bool(np.isfinite(t1))
+        u0, uc, us = np.zeros(k), np.zeros(k), np.zeros(k)
+        for j, (wheel, order) in enumerate(plant.signals):
+            if not on[wheel]:
+                continue
+            d = delays[wheel]
+            cd, sd = (1.0, 0.0) if d == 0.0 else (np.cos(r * d), np.sin(r * d))
+            if order == 0:  # (1 - cos(r (theta - d))) / 2
+                u0[j], uc[j], us[j] = 0.5, -0.5 * cd, -0.5 * sd
+            elif order == 1:  # r sin(r (theta - d)) / 2
+                uc[j], us[j] = -0.5 * r * sd, 0.5 * r * cd
+            else:  # r^2 cos(r (theta - d)) / 2
+                uc[j], us[j] = 0.5 * r * r * cd, 0.5 * r * r * sd
+        if single:
+            label = "during" if on[0] else "after"
+        elif not rotating:
+            label = "after"
+        elif any(on):
+            wheels = [str(w) for w, x in enumerate(on) if x]
+            label = ("wheel " if len(wheels) == 1 else "wheels ") + " + ".join(wheels) + \
+                " on bump"
+        else:
+            label = f"between wheels ({i})"
+        phases.append(Phase(i, label, float(t0), t1, on, rotating, u0, uc, us))
+    return phases
+
+
 @dataclass
 class Mode:
-    """One linear mode: phase, damper region and its matrices.
+    """One linear mode: phase, damper regions and its matrices.
 
     Attributes
     ----------
     phase : str
-        ``"during"`` or ``"after"`` the bump.
-    region : int
-        Damper region index in the phase's law.
+        Label of the phase (``"during"`` or ``"after"`` the bump for one wheel).
+    region : tuple of int
+        Region index of each damper slot in its law of the phase.
     label : str
-        Region name.
-    lo, hi : float
-        Velocity bounds of the region.
+        Name of the regions.
+    lo, hi : ndarray
+        ``(P,)``: velocity bounds of each slot's region.
     m : ndarray, shape (n+3, n+3)
         Augmented generator.
-    cw : ndarray, shape (p+1, n+3)
-        Output rows over the augmented state; row 0 is the relative velocity.
+    cw : ndarray, shape (P+p, n+3)
+        Output rows over the augmented state: the slots' relative velocities first.
     modal : tuple or None
         ``(lam, vec, vinv, cv, x0, shift_inv, ck)`` for the modal form, or ``None``.
+    rotating : bool
+        Whether the input generator runs in this mode.
     """
 
     phase: str
-    region: int
+    region: tuple[int, ...]
     label: str
-    lo: float
-    hi: float
+    lo: np.ndarray
+    hi: np.ndarray
     m: np.ndarray
     cw: np.ndarray
     modal: tuple | None
     damped: bool
     frequencies: np.ndarray
-    row_norm: float = 1.0
+    row_norm: np.ndarray
     m_norm: float = 1.0
+    rotating: bool = True
+
+    @property
+    def n_ports(self) -> int:
+        """Number of damper slots (the first rows of :attr:`cw`)."""
+        return self.lo.size
 
 
-def build_mode(plant: Plant, law: PiecewiseAffine, phase: str, region: int,
-               ratio: float) -> Mode:
-    """Matrices of ``plant`` with region ``region`` of ``law`` in ``phase``."""
+def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine],
+               region: tuple[int, ...], ratio: float) -> Mode:
+    """Matrices of ``plant`` in ``phase`` with slot ``p`` in region ``region[p]`` of
+    ``laws[p]``."""
     n = plant.n
-    s = float(law.slopes[region])
-    b = float(law.intercepts[region])
+    nport = plant.n_ports
+    s = np.array([float(law.slopes[k]) for law, k in zip(laws, region, strict=True)])
+    b = np.array([float(law.intercepts[k]) for law, k in zip(laws, region, strict=True)])
     r = ratio
-    ak = plant.a - s * np.outer(plant.e, plant.g)
-    bk = plant.bu - s * np.outer(plant.e, plant.h)
-    ck = plant.c + s * np.outer(plant.cf, plant.g)
-    dk = plant.d + s * np.outer(plant.cf, plant.h)
-    # input u = u0 + uc cos + us sin during the bump, zero after
-    if phase == "during":
-        u0 = np.array([0.5, 0.0, 0.0])
-        uc = np.array([-0.5, 0.0, 0.5 * r * r])
-        us = np.array([0.0, 0.5 * r, 0.0])
-    else:
-        u0 = uc = us = np.zeros(3)
+    bfs = plant.bf * s[None, :]
+    cfs = plant.cf * s[None, :]
+    ak = plant.a + bfs @ plant.g
+    bk = plant.bu + bfs @ plant.h
+    ck = plant.c + cfs @ plant.g
+    dk = plant.d + cfs @ plant.h
+    # inputs u = u0 + uc cos + us sin (zero in the final phase)
+    u0, uc, us = phase.u0, phase.uc, phase.us
     m = np.zeros((n + 3, n + 3))
     m[:n, :n] = ak
     m[:n, n] = bk @ uc
     m[:n, n + 1] = bk @ us
-    m[:n, n + 2] = bk @ u0 - b * plant.e
-    if phase == "during":
+    m[:n, n + 2] = bk @ u0 + plant.bf @ b
+    if phase.rotating:
         m[n, n + 1] = -r
         m[n + 1, n] = r
-    rows = np.vstack([np.concatenate([plant.g, [0, 0, 0]]),
+    rows = np.vstack([np.hstack([plant.g, np.zeros((nport, 3))]),
                       np.hstack([ck, np.zeros((ck.shape[0], 3))])])
-    rows[0, n] = plant.h @ uc
-    rows[0, n + 1] = plant.h @ us
-    rows[0, n + 2] = plant.h @ u0
-    rows[1:, n] = dk @ uc
-    rows[1:, n + 1] = dk @ us
-    rows[1:, n + 2] = dk @ u0 + plant.cf * b
-    lo, hi = law.bounds(region)
+    rows[:nport, n] = plant.h @ uc
+    rows[:nport, n + 1] = plant.h @ us
+    rows[:nport, n + 2] = plant.h @ u0
+    rows[nport:, n] = dk @ uc
+    rows[nport:, n + 1] = dk @ us
+    rows[nport:, n + 2] = dk @ u0 + plant.cf @ b
+    bounds = [law.bounds(k) for law, k in zip(laws, region, strict=True)]
+    lo = np.array([x[0] for x in bounds])
+    hi = np.array([x[1] for x in bounds])
     lam, vec = np.linalg.eig(ak)
     damped = bool(np.all(lam.real < -1e-12 * np.maximum(np.abs(lam), 1.0)))
     freqs = np.unique(np.round(np.abs(lam.imag[lam.imag > 1e-12]), 12))
     modal = None
     cond = np.linalg.cond(vec)
     if np.isfinite(cond) and cond < _EIG_CONDITION_LIMIT:
-        shift = 1j * r * np.eye(n) - ak if phase == "during" else None
+        shift = 1j * r * np.eye(n) - ak if phase.rotating else None
         if shift is None or np.linalg.cond(shift) < _SHIFT_CONDITION_LIMIT:
             vinv = np.linalg.inv(vec)
             x0 = -np.linalg.solve(ak, m[:n, n + 2])
             shift_inv = None if shift is None else np.linalg.inv(shift)
             cfull = rows[:, :n]
             modal = (lam, vec, vinv, cfull @ vec, x0, shift_inv, cfull)
-    return Mode(phase, region, law.labels[region], lo, hi, m, rows, modal, damped, freqs,
-                float(np.linalg.norm(rows[0])), max(float(np.linalg.norm(m, 2)), 1.0))
+    if nport == 1:
+        label = laws[0].labels[region[0]]
+    else:
+        label = ", ".join(f"{name}: {law.labels[k]}"
+                          for name, law, k in zip(plant.ports, laws, region, strict=True))
+    return Mode(phase.label, tuple(region), label, lo, hi, m, rows, modal, damped, freqs,
+                np.linalg.norm(rows[:nport], axis=1), max(float(np.linalg.norm(m, 2)), 1.0),
+                phase.rotating)
 
 
 class ModalSegment:
@@ -127,7 +231,7 @@ class ModalSegment:
         self.lam = lam
         self.vec = vec
         cw = mode.cw
-        self.during = mode.phase == "during"
+        self.during = mode.rotating
         self.ir = 1j * ratio
         x_start = w0[:n]
         zc = complex(w0[n], w0[n + 1])

@@ -133,13 +133,18 @@ class Model:
         the quarter car's ``wn1``); ``None`` when the model has none.
     parameters : dict, optional
         The physical parameters it was built from (for labels and files).
+    energy : ndarray, optional
+        ``(n, n)`` symmetric positive definite ``P`` of the stored energy ``x^T P x / 2``
+        once the road is back to zero, which no dissipative damper force can increase
+        (the hybrid layer bounds every later value with it); ``None`` when not known.
 
     Raises
     ------
     ParameterError
         For shapes that do not match, values that are not finite, a wheel position
         that is negative (or a first one that is not 0), an input naming a wheel that
-        does not exist, or names that repeat.
+        does not exist, names that repeat, or an ``energy`` that is not a symmetric
+        positive definite ``(n, n)`` matrix.
     """
 
     a: np.ndarray
@@ -155,6 +160,7 @@ class Model:
     name: str = "model"
     reference_frequency: float | None = None
     parameters: dict[str, Any] = field(default_factory=dict)
+    energy: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         mats = {}
@@ -239,6 +245,7 @@ class Model:
             ref = float(ref)
             if not (np.isfinite(ref) and ref > 0):
                 raise ParameterError(f"`reference_frequency`: must be > 0 rad/s, got {ref!r}")
+        energy = None if self.energy is None else _energy_matrix(self.energy, n)
         for key, val in (("a", a), ("b", b), ("c", c), ("d", d)):
             val.setflags(write=False)
             object.__setattr__(self, key, val)
@@ -250,6 +257,7 @@ class Model:
         object.__setattr__(self, "wheel_positions", pos)
         object.__setattr__(self, "reference_frequency", ref)
         object.__setattr__(self, "parameters", dict(self.parameters))
+        object.__setattr__(self, "energy", energy)
 
     # -- shape ----------------------------------------------------------------------
     @property
@@ -354,6 +362,28 @@ class Model:
         return (f"Model({self.name!r}: {self.n_states} states, {self.n_road_inputs} road "
                 f"input(s) on {self.n_wheels} wheel(s), {len(self.outputs)} outputs, "
                 f"{len(self.dampers)} damper(s))")
+
+
+def _energy_matrix(value: object, n: int) -> np.ndarray:
+    """``value`` as a read-only symmetric positive definite ``(n, n)`` matrix."""
+    try:
+        p = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError("`energy`: must be a matrix of numbers") from None
+    if p.shape != (n, n):
+        raise ParameterError(f"`energy`: must have shape ({n}, {n}) (one row and column per "
+                             f"state), got {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise ParameterError("`energy`: every entry must be finite")
+    if np.max(np.abs(p - p.T)) > 1e-12 * np.max(np.abs(p)):
+        raise ParameterError("`energy`: must be symmetric")
+    p = 0.5 * (p + p.T)
+    try:
+        np.linalg.cholesky(p)
+    except np.linalg.LinAlgError:
+        raise ParameterError("`energy`: must be positive definite") from None
+    p.setflags(write=False)
+    return p
 
 
 def _unique(what: str, names: Sequence[str]) -> None:

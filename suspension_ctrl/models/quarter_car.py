@@ -246,7 +246,8 @@ class QuarterCar:
         xu`` [m], ``tyre_force`` ``kt (y - xu)`` [N] (dynamic part, compression
         positive) and ``body_displacement`` ``xs`` [m]; one damper port,
         ``suspension``, across ``xs - xu`` (its tension ``f = cs (xs' - xu')`` pulls the
-        body down and the wheel up).
+        body down and the wheel up). Its ``energy`` is that of the springs and the
+        masses once the road is flat, ``(ks (xs - xu)^2 + kt xu^2 + ms xs'^2 + mu xu'^2) / 2``.
         """
         a, b, c, d = self.matrices()
         ms, mu = self.sprung_mass, self.unsprung_mass
@@ -267,7 +268,14 @@ class QuarterCar:
                                  "unsprung_mass": mu,
                                  "suspension_stiffness": self.suspension_stiffness,
                                  "suspension_damping": self.suspension_damping,
-                                 "tyre_stiffness": self.tyre_stiffness})
+                                 "tyre_stiffness": self.tyre_stiffness},
+                     energy=self._energy())
+
+    def _energy(self) -> np.ndarray:
+        """``P`` of the stored energy ``x^T P x / 2`` over ``QC_STATES`` (road flat)."""
+        ks, kt = self.suspension_stiffness, self.tyre_stiffness
+        return np.array([[ks, 0.0, -ks, 0.0], [0.0, self.sprung_mass, 0.0, 0.0],
+                         [-ks, 0.0, ks + kt, 0.0], [0.0, 0.0, 0.0, self.unsprung_mass]])
 
     def statespace(self) -> control.StateSpace:
         """``control.StateSpace`` (SI) with named states, input ``y`` and outputs.

@@ -125,7 +125,8 @@ class SDOF:
         States ``x``, ``x_dot``; outputs ``acceleration`` (``x''`` [m/s^2]),
         ``displacement`` (``x`` [m]), ``relative_displacement`` (``z = x - y`` [m]) and
         ``relative_velocity`` (``z'`` [m/s]); one damper port, ``suspension``, across
-        ``z`` (its tension force ``f = c z'`` pulls the mass towards the base).
+        ``z`` (its tension force ``f = c z'`` pulls the mass towards the base). Its
+        ``energy`` is ``diag(k, m)``: ``(k x^2 + m x'^2) / 2`` once the base is at rest.
         """
         m, k, c = self.mass, self.stiffness, self.damping
         a = np.array([[0.0, 1.0], [-k / m, -c / m]])
@@ -139,7 +140,8 @@ class SDOF:
                      outputs=MODEL_OUTPUTS, units=("m/s^2", "m", "m", "m/s"),
                      states=SDOF_STATES, dampers=(port,), name="sdof",
                      reference_frequency=self.wn,
-                     parameters={"type": "sdof", "mass": m, "stiffness": k, "damping": c})
+                     parameters={"type": "sdof", "mass": m, "stiffness": k, "damping": c},
+                     energy=np.diag([k, m]))
 
 # python-control imports matplotlib when it is imported, so it is imported inside the
 # builders: ``import suspension_ctrl`` stays free of matplotlib.
