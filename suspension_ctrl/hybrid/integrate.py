@@ -731,7 +731,7 @@ def _settled(run: _Run, w: np.ndarray) -> bool:
     return bool(np.all(bound <= np.maximum(resid, 1e-9 * peak)))
 
 
-def _without_null_edges(law: PiecewiseAffine) -> PiecewiseAffine:
+def without_null_edges(law: PiecewiseAffine) -> PiecewiseAffine:
     """A law that exerts no force at all as one region (its breakpoints switch nothing)."""
     if law.edges.size and not np.any(law.slopes) and not np.any(law.intercepts):
         return PiecewiseAffine(np.zeros(0), np.zeros(1), np.zeros(1), ("undamped",))
@@ -794,7 +794,7 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, until: float = 0.0,
         return simulate_force_law(plant, damper, r)
     if not hasattr(damper, "characteristic"):
         raise ParameterError(f"`damper`: not a damper description, got {damper!r}")
-    laws = {k: _without_null_edges(law) for k, law in damper.characteristic().items()}
+    laws = {k: without_null_edges(law) for k, law in damper.characteristic().items()}
     _check_laws(laws)
     until = v.nonnegative_scalar("until", until)
     gp = _GENERAL.get(id(plant))
@@ -805,16 +805,19 @@ def simulate(plant: Plant, damper: Damper, ratio: float, *, until: float = 0.0,
         _GENERAL[id(plant)] = gp
     run, segs, switches, phases = run_exact(gp[1], [laws], r, max_switches=max_switches,
                                             until=until * TWO_PI / r)
-    return _result(gp[1], run, segs, switches, phases, r, time_scale=r / TWO_PI,
-                   time_unit="t/tp", scales={})
+    return build_response(gp[1], run, segs, switches, phases, r, time_scale=r / TWO_PI,
+                          time_unit="t/tp", scales={})
 
 
 #: One-damper plants in the general form, by identity (sweeps reuse the same plant).
 _GENERAL: dict[int, tuple[Plant, HybridPlant]] = {}
 
 
-def _result(plant: HybridPlant, run: _Run, segs, switches, phases, r, time_scale, time_unit,
-            scales, velocity_scale: float = 1.0) -> HybridResponse:
+def build_response(plant: HybridPlant, run: _Run, segs, switches, phases, r, time_scale,
+                   time_unit, scales, velocity_scale: float = 1.0) -> HybridResponse:
+    """The :class:`HybridResponse` of a finished :func:`run_exact`: times times
+    ``time_scale``, outputs times ``scales[name]``, switch residuals times
+    ``velocity_scale``."""
     names = plant.outputs
     hi, lo = run.best()
     imax = np.argmax(run.vmax, axis=0)

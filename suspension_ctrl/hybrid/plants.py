@@ -241,3 +241,211 @@ def general_plant(plant: Plant) -> HybridPlant:
         plant.name, plant.a, plant.bu, -plant.e[:, None], plant.g[None, :],
         plant.h[None, :], plant.c, plant.d, plant.cf[:, None], plant.outputs,
         ((0, 0), (0, 1), (0, 2)), (0.0,), ("damper",), (0,), plant.energy)
+
+
+@dataclass(frozen=True, eq=False)
+class ContractPlant:
+    """A :class:`~suspension_ctrl.models.contract.Model` as a normalised
+    :class:`HybridPlant`, with the units to go back to SI.
+
+    Time is ``theta = frequency t``, displacements are over the bump's height ``hb``
+    (every output row but the dampers' forces gives ``q / hb``), relative velocities
+    over ``frequency hb``, damper forces over ``coefficient frequency hb`` and damper
+    coefficients over ``coefficient`` [N s/m].
+
+    Attributes
+    ----------
+    plant : HybridPlant
+        The normalised plant (delays of the wheels not set: see :meth:`at_speed`).
+    frequency : float
+        The reference frequency [rad/s].
+    coefficient : float
+        The unit of damper coefficients [N s/m].
+    force_outputs : tuple of str
+        The outputs that are damper forces (scaled by ``coefficient frequency hb``).
+    wheel_positions : tuple of float
+        Distance of each wheel behind the first [m].
+    """
+
+    plant: HybridPlant
+    frequency: float
+    coefficient: float
+    force_outputs: tuple[str, ...]
+    wheel_positions: tuple[float, ...]
+
+    def at_speed(self, speed: float) -> HybridPlant:
+        """The plant with each wheel's delay ``frequency * position / speed``."""
+        import dataclasses
+
+        delays = tuple(self.frequency * x / speed for x in self.wheel_positions)
+        return dataclasses.replace(self.plant, delays=delays)
+
+    def scales(self, height: float) -> dict[str, float]:
+        """Factor from normalised to SI of every output, for a bump ``height`` [m]."""
+        force = self.coefficient * self.frequency * height
+        return {k: force if k in self.force_outputs else height for k in self.plant.outputs}
+
+
+def contract_plant(model, energy: np.ndarray | None = None,
+                   extra: tuple = ()) -> ContractPlant:
+    """The normalised hybrid plant of a model contract.
+
+    The bare matrices come from ``model.without_dampers()`` (every damper's force is an
+    input), each damper port gives a force column and its relative velocity row
+    ``z'``. The state is balanced (exact powers of two, :func:`scipy.linalg.matrix_balance`)
+    so that displacements and velocities have like sizes.
+
+    Parameters
+    ----------
+    model : Model
+        The contract (:class:`suspension_ctrl.models.contract.Model`).
+    energy : ndarray, optional
+        ``P`` of its stored energy over its own states (SI), or ``None``.
+    extra : tuple of (name, c_row, d_row, force_row)
+        More output rows in SI over the states, road inputs and damper forces; a row
+        whose ``c_row`` and ``d_row`` are ``None`` is the damper force ``force_row``
+        selects.
+
+    Raises
+    ------
+    ParameterError
+        If a damper's relative velocity depends on a damper force (no well-posed law).
+    """
+    from scipy.linalg import matrix_balance
+
+    from suspension_ctrl.errors import ParameterError
+
+    a, b, c, d = model.without_dampers()
+    k = model.n_road_inputs
+    ports = model.dampers
+    cols = [p.force for p in ports]
+    wref = model.reference_frequency
+    if wref is None:
+        lam = np.abs(np.linalg.eigvals(model.a))
+        lam = lam[lam > 1e-12 * max(float(lam.max(initial=0.0)), 1e-300)]
+        wref = float(lam.min()) if lam.size else 1.0
+    su = np.array([wref if r.signal == "velocity" else 1.0 for r in model.inputs])
+    g = np.array([p.c[1] for p in ports]).reshape(len(ports), model.n_states)
+    h = np.array([p.d[1][:k] for p in ports]).reshape(len(ports), k)
+    hf = np.array([p.d[1][cols] for p in ports]).reshape(len(ports), len(ports))
+    bf = b[:, cols]
+    if hf.size and np.max(np.abs(hf)) > 0:
+        raise ParameterError(
+            "`model`: a damper's relative velocity depends directly on a damper force; "
+            "its law would be an algebraic loop")
+    coupling = np.abs(np.einsum("pn,np->p", g, bf)) if ports else np.zeros(0)
+    top = float(coupling.max(initial=0.0))
+    c0 = wref / top if top > 0 else 1.0
+    _, (scale, _) = matrix_balance(a / wref, permute=False, separate=True)
+    t = np.asarray(scale, float)
+    tinv = 1.0 / t
+    names = list(model.outputs)
+    crow = [c]
+    drow = [d[:, :k]]
+    frow = [d[:, cols]]
+    forces = []
+    for name, cr, dr, fr in extra:
+        names.append(name)
+        fr = np.zeros(len(ports)) if fr is None else np.asarray(fr, float)
+        if cr is None and dr is None:
+            forces.append(name)
+            crow.append(np.zeros((1, model.n_states)))
+            drow.append(np.zeros((1, k)))
+            frow.append(fr[None, :] / (wref * c0))  # f / (c0 wref hb) is f~ itself
+            continue
+        crow.append(np.asarray(cr, float)[None, :])
+        drow.append(np.zeros((1, k)) if dr is None else np.asarray(dr, float)[None, :])
+        frow.append(fr[None, :])
+    cc = np.vstack(crow)
+    dd = np.vstack(drow)
+    ff = np.vstack(frow)
+    p_energy = None if energy is None else t[:, None] * np.asarray(energy, float) * t[None, :]
+    signals = tuple((r.wheel, 1 if r.signal == "velocity" else 0) for r in model.inputs)
+    plant = HybridPlant(
+        model.name, tinv[:, None] * a * t[None, :] / wref, tinv[:, None] * b[:, :k] * su / wref,
+        tinv[:, None] * bf * c0, g * t[None, :] / wref, h * su[None, :] / wref,
+        cc * t[None, :], dd * su[None, :], ff * wref * c0, tuple(names), signals,
+        (0.0,) * model.n_wheels, tuple(p.name for p in ports),
+        tuple(p.wheel for p in ports), p_energy)
+    return ContractPlant(plant, float(wref), float(c0), tuple(forces),
+                         tuple(model.wheel_positions))
+
+
+def check_energy(plant: HybridPlant, tol: float = 1e-8) -> None:
+    """Raise unless ``plant.energy`` can only fall with dissipative damper forces.
+
+    With the road at rest, ``d/dt (x^T P x / 2) = x^T P A x + sum_p x^T P bf_p f_p``:
+    ``P A + A^T P`` must be negative semi-definite and each ``P bf_p`` a negative
+    multiple of the damper's velocity row ``g_p`` (so its term is ``-mu_p v_p f_p``).
+    """
+    from suspension_ctrl.errors import ParameterError
+
+    p = plant.energy
+    lyap = p @ plant.a
+    lyap = lyap + lyap.T
+    size = np.linalg.norm(p, 2) * max(np.linalg.norm(plant.a, 2), 1e-300)
+    top = float(np.max(np.linalg.eigvalsh(0.5 * (lyap + lyap.T)), initial=-np.inf))
+    if top > tol * size:
+        raise ParameterError(
+            "`energy`: the stored energy x^T P x / 2 can grow without the dampers "
+            f"(P A + A^T P has the eigenvalue {top / size:.3g} relative to |P| |A|); it "
+            "does not bound the motion after the bump")
+    for j, name in enumerate(plant.ports):
+        col = p @ plant.bf[:, j]
+        row = plant.g[j]
+        mu = -float(col @ row) / max(float(row @ row), 1e-300)
+        resid = np.linalg.norm(col + mu * row)
+        if not mu > 0 or resid > tol * max(np.linalg.norm(col), 1e-300):
+            raise ParameterError(
+                f"`energy`: damper {name!r} does not dissipate the stored energy (P bf is "
+                "not a negative multiple of its velocity row)")
+
+
+def lossless_energy(plant: HybridPlant) -> np.ndarray | None:
+    """An energy matrix for a plant whose bare dynamics conserve a quadratic form.
+
+    Solves ``P A + A^T P = 0`` with ``P bf_p = -mu_p g_p^T`` for symmetric ``P`` and the
+    ``mu_p`` (a linear system); returns ``P`` when the solutions are one line of
+    positive definite matrices (as for springs and masses, whose energy it then is, up
+    to a factor), else ``None``.
+    """
+    n = plant.n
+    nport = plant.n_ports
+    iu = np.triu_indices(n)
+    nvar = iu[0].size + nport
+    basis = []
+    for i in range(iu[0].size):
+        e = np.zeros((n, n))
+        e[iu[0][i], iu[1][i]] = e[iu[1][i], iu[0][i]] = 1.0
+        basis.append(e)
+    rows = []
+    for i in range(nvar):
+        if i < len(basis):
+            e = basis[i]
+            lyap = e @ plant.a + plant.a.T @ e
+            cons = [lyap[iu]] + [e @ plant.bf[:, j] for j in range(nport)]
+        else:
+            j = i - len(basis)
+            cons = [np.zeros(iu[0].size)] + [
+                plant.g[q] if q == j else np.zeros(n) for q in range(nport)]
+        rows.append(np.concatenate(cons))
+    mat = np.array(rows).T
+    _, sv, vt = np.linalg.svd(mat)
+    tol = 1e-10 * max(float(sv[0]), 1e-300)
+    rank = int(np.sum(sv > tol))
+    null = vt[rank:]
+    if null.shape[0] != 1:
+        return None
+    sol = null[0]
+    p = np.zeros((n, n))
+    p[iu] = sol[:iu[0].size]
+    p = p + p.T - np.diag(np.diag(p))
+    if np.trace(p) < 0:
+        p, sol = -p, -sol
+    if np.any(sol[iu[0].size:] <= 0):
+        return None
+    try:
+        np.linalg.cholesky(p)
+    except np.linalg.LinAlgError:
+        return None
+    return p / np.linalg.norm(p, 2)

@@ -13,7 +13,6 @@ dampers, normalised by the linear system's ``wn`` (``wn1`` for the quarter car).
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -30,14 +29,27 @@ from suspension_ctrl.hybrid.dampers import (
     PiecewiseAffine,
     SwitchedAtBump,
 )
-from suspension_ctrl.hybrid.integrate import RATIO_RANGE, HybridResponse, simulate
-from suspension_ctrl.hybrid.plants import Plant, quarter_car_plant, sdof_plant
-from suspension_ctrl.models.sdof import SDOF
+from suspension_ctrl.hybrid.integrate import (
+    MAX_DAMPING_RATIO,
+    RATIO_RANGE,
+    HybridResponse,
+    build_response,
+    run_exact,
+    simulate,
+    without_null_edges,
+)
+from suspension_ctrl.hybrid.plants import (
+    check_energy,
+    contract_plant,
+    lossless_energy,
+    quarter_car_plant,
+    sdof_plant,
+)
+from suspension_ctrl.models.contract import Model, as_model
 from suspension_ctrl.roads.profiles import VersedSineBump
 
 if TYPE_CHECKING:
     from suspension_ctrl.analysis.spectra import ShockSpectrum
-    from suspension_ctrl.models.quarter_car import QuarterCar
 
 
 #: Damper kinds of :func:`bistate_spectrum` (and the command line's ``--damper``).
@@ -54,52 +66,137 @@ class _Scaled:
         return self.laws
 
 
-def _normalised_damper(damper: Damper, cc: float, vel: float, disp: float, wn: float):
-    if isinstance(damper, ForceLaw):
-        func = damper.func
-
-        def f(d, rate, theta):
-            return func(d * disp, rate * vel, theta / wn) / (cc * vel)
-
-        return ForceLaw(f, tuple(b / vel for b in damper.breakpoints))
-    if not hasattr(damper, "characteristic"):
-        raise ParameterError(f"`damper`: not a damper description, got {damper!r}")
-    return _Scaled({k: law.scaled(cc, vel) for k, law in damper.characteristic().items()})
-
-
-def _model(system: SDOF | QuarterCar) -> tuple[Plant, float, float, dict[str, float]]:
-    """Normalised plant, ``wn``, critical coefficient and the output scales per ``hb``."""
-    from suspension_ctrl.models.quarter_car import QuarterCar
-
-    if isinstance(system, SDOF):
-        wn, m = system.wn, system.mass
-        k = m * wn**2
-        scales = {"relative_displacement": 1.0, "relative_velocity": wn, "acceleration": wn**2,
-                  "displacement": 1.0, "velocity": wn, "damper_force": k}
-        return sdof_plant(), wn, 2.0 * m * wn, scales
-    if isinstance(system, QuarterCar):
-        ms, ks, kt = system.sprung_mass, system.suspension_stiffness, system.tyre_stiffness
-        wn = system.bounce_wn
-        plant = quarter_car_plant(system.unsprung_mass / ms, kt / ks)
-        scales = {"xs": 1.0, "xs_dot": wn, "xs_ddot": wn**2, "xu": 1.0, "xu_dot": wn,
-                  "xu_ddot": wn**2, "suspension_travel": 1.0, "tyre_deflection": 1.0,
-                  "tyre_force": kt, "damper_force": ms * wn**2}
-        return plant, wn, 2.0 * math.sqrt(ks * ms), scales
-    raise ParameterError(f"`system`: must be an SDOF or a QuarterCar, got {system!r}")
+#: Output names of the former SDOF and quarter-car results, by the contract's
+#: ``parameters["type"]``: each is a model output (``"output"``), a state
+#: (``"state"``), a state less the first road input (``"state-road"``) or a damper's
+#: force (``"force"``).
+_FORMER_OUTPUTS = {
+    "sdof": (("relative_displacement", "output", "relative_displacement"),
+             ("relative_velocity", "output", "relative_velocity"),
+             ("acceleration", "output", "acceleration"),
+             ("displacement", "output", "displacement"),
+             ("velocity", "state", "x_dot"),
+             ("damper_force", "force", "suspension")),
+    "quarter-car": (("xs", "state", "xs"), ("xs_dot", "state", "xs_dot"),
+                    ("xs_ddot", "output", "body_acceleration"), ("xu", "state", "xu"),
+                    ("xu_dot", "state", "xu_dot"), ("xu_ddot", "output", "wheel_acceleration"),
+                    ("suspension_travel", "output", "suspension_travel"),
+                    ("tyre_deflection", "state-road", "xu"),
+                    ("tyre_force", "output", "tyre_force"),
+                    ("damper_force", "force", "suspension")),
+}
 
 
-def bump_response(system: SDOF | QuarterCar, damper: Damper, bump: VersedSineBump,
+def _output_rows(model: Model) -> tuple[tuple[str, ...], tuple]:
+    """Names of a contract run's outputs and the rows to add to the model's.
+
+    The model's outputs, then each damper's force ``<port>_damper_force`` [N]; a model
+    of the SDOF's or the quarter car's type also has the names their results had.
+    """
+    n, k = model.n_states, model.n_road_inputs
+    ports = [p.name for p in model.dampers]
+    extra: list[tuple] = []
+
+    def force(port: str) -> np.ndarray:
+        row = np.zeros(len(ports))
+        row[ports.index(port)] = 1.0
+        return row
+
+    for port in ports:
+        extra.append((f"{port}_damper_force", None, None, force(port)))
+    first: list[str] = []
+    former = _FORMER_OUTPUTS.get(str(model.parameters.get("type", "")), ())
+    usable = all(
+        (kind == "output" and ref in model.outputs) or (kind == "force" and ref in ports)
+        or (kind in ("state", "state-road") and ref in model.states)
+        for _, kind, ref in former)
+    for name, kind, ref in former if usable else ():
+        first.append(name)
+        if kind == "output" and name == ref:
+            continue
+        if kind == "output":
+            j = model.outputs.index(ref)
+            a, b, c, d = model.without_dampers()
+            extra.append((name, c[j], d[j, :k], d[j, [p.force for p in model.dampers]]))
+        elif kind == "force":
+            extra.append((name, None, None, force(ref)))
+        else:
+            row = np.zeros(n)
+            row[model.states.index(ref)] = 1.0
+            road = np.zeros(k)
+            if kind == "state-road":
+                road[0] = -1.0
+            extra.append((name, row, road, None))
+    names = [*model.outputs, *(e[0] for e in extra)]
+    order = first + [q for q in names if q not in first]
+    return tuple(order), tuple(extra)
+
+
+def _port_dampers(model: Model, dampers: object) -> list[Damper]:
+    """One damper per port of ``model``: those named, the others linear at their own
+    coefficient."""
+    ports = model.dampers
+    if isinstance(dampers, dict):
+        names = [p.name for p in ports]
+        unknown = [k for k in dampers if k not in names]
+        if unknown:
+            raise ParameterError(
+                f"`dampers`: the model has no damper port {unknown[0]!r}; its ports are "
+                f"{', '.join(map(repr, names)) or 'none'}")
+        chosen = [dampers.get(p.name, LinearDamper(p.coefficient)) for p in ports]
+    else:
+        if len(ports) != 1:
+            raise ParameterError(
+                f"`dampers`: the model has {len(ports)} damper ports "
+                f"({', '.join(p.name for p in ports)}); give a dict {{port name: damper}}")
+        chosen = [dampers]
+    for p, dmp in zip(ports, chosen, strict=True):
+        if isinstance(dmp, ForceLaw):
+            raise ParameterError(
+                f"`dampers`: port {p.name!r}: a ForceLaw has no exact solution; the exact "
+                "runs take the piece-wise affine dampers of suspension_ctrl.hybrid.dampers")
+        if not hasattr(dmp, "characteristic"):
+            raise ParameterError(f"`dampers`: port {p.name!r}: not a damper description, "
+                                 f"got {dmp!r}")
+    return chosen
+
+
+def _energy(model: Model, plant) -> np.ndarray:
+    """The energy matrix of ``plant``: the one given (checked), or one found from the bare
+    dynamics (see :func:`bump_response`)."""
+    if plant.energy is not None:
+        check_energy(plant)
+        return plant.energy
+    p = lossless_energy(plant)
+    if p is None:
+        raise ParameterError(
+            f"`model`: {model.name!r} gives no energy matrix (Model.energy) and its bare "
+            "dynamics conserve no single quadratic form through which every damper "
+            "dissipates; the exact run cannot know when its peaks are final. Give the "
+            "model's stored energy x^T P x / 2 as Model(energy=P)")
+    return p
+
+
+def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: VersedSineBump,
                   speed: float, *, until: float = 0.0) -> HybridResponse:
-    """Exact response in SI units of ``system`` with ``damper`` crossing ``bump``.
+    """Exact response in SI units of any model contract with switching dampers over a bump.
 
     Parameters
     ----------
-    system : SDOF or QuarterCar
-        The model; its own damping is replaced by ``damper``.
-    damper : damper description
-        In SI units: coefficients [N s/m], breakpoints [m/s], forces [N].
+    model : Model or a vehicle with ``.model()``
+        The :class:`~suspension_ctrl.models.contract.Model` (an
+        :class:`~suspension_ctrl.models.sdof.SDOF`, a
+        :class:`~suspension_ctrl.models.quarter_car.QuarterCar`, a half car...). Its
+        damper ports' linear coefficients are replaced by the dampers given.
+    dampers : damper description, or dict of port name to damper description
+        In SI units: coefficients [N s/m], breakpoints [m/s], forces [N]. One damper
+        for a model with one port; otherwise ``{port name: damper}``, the ports not
+        named keeping their own linear coefficient. A
+        :class:`~suspension_ctrl.hybrid.dampers.SwitchedAtBump` on a port takes its
+        "during" law while that port's own wheel is on the bump.
     bump : VersedSineBump
-        Height [m] and length [m].
+        Height [m] and length [m]; wheel ``i`` meets it ``wheel_positions[i] / speed``
+        after the first wheel.
     speed : float
         Vehicle speed [m/s], > 0.
     until : float
@@ -108,43 +205,80 @@ def bump_response(system: SDOF | QuarterCar, damper: Damper, bump: VersedSineBum
     Returns
     -------
     HybridResponse
-        Times in seconds, outputs in m, m/s, m/s^2 and N; switch residuals in m/s. For
-        a :class:`ForceLaw`, a
-        :class:`~suspension_ctrl.hybrid.numerical.SampledHybridResponse` in the same
-        units.
+        Times in seconds from the first wheel reaching the bump; every output of the
+        model in its own units, and each damper's tension force ``<port>_damper_force``
+        [N], with exact peaks and peak times (``peaks``, ``peak_times``). The SDOF's
+        and the quarter car's results also carry the names they always had
+        (``acceleration``, ``velocity``, ``damper_force``; ``xs_ddot``,
+        ``tyre_deflection``...). Switch residuals in m/s, ``switch_ports`` naming the
+        damper of each switch, ``phase_times`` each wheel's bump start and end.
+
+    Notes
+    -----
+    Once every wheel is past the bump, the stored energy ``x^T P x / 2`` can only fall,
+    which bounds every later value of every output; the run stops as soon as no later
+    value can exceed the extremes found. ``P`` is ``model.energy`` when the model gives
+    it (checked: ``P A + A^T P <= 0`` for the bare dynamics and each damper's force
+    column ``P bf = -mu g^T`` with ``mu > 0``, so that a damper with ``f v >= 0`` only
+    dissipates), else the vehicle's ``energy_matrix()`` if it has one, else the one
+    quadratic form the bare dynamics conserve with every damper dissipating through it
+    (the springs' and masses' energy of a model without other damping, found by
+    solving linear equations). A model with none of these is refused
+    (:class:`~suspension_ctrl.errors.ParameterError`): its run could not tell when its
+    peaks are final.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown port, a single damper for a model with several ports, a
+        ``ForceLaw`` (no exact solution), a speed outside the supported frequency
+        ratios, or a model without a usable energy matrix.
+    ChatteringError
+        If a damper's switches accumulate (or it is held on a breakpoint).
     """
+    import dataclasses
+
     if not isinstance(bump, VersedSineBump):
         raise ParameterError(f"`bump`: must be a VersedSineBump, got {bump!r}")
     speed = v.positive_scalar("speed", speed)
-    plant, wn, cc, per_hb = _model(system)
-    hb = bump.height
-    ratio = bump.frequency(speed) / wn
-    nd = _normalised_damper(damper, cc, wn * hb, hb, wn)
     until = v.nonnegative_scalar("until", until)
-    tp = bump.duration(speed)
-    tscale = 1.0 / wn
-    scales = {k: s * hb for k, s in per_hb.items()}
-    res = simulate(plant, nd, ratio, until=until / tp)
-    if not isinstance(res, HybridResponse):
-        return dataclasses.replace(
-            res, time=res.time * tp,
-            values={k: x * scales[k] for k, x in res.values.items()},
-            peaks={k: x * scales[k] for k, x in res.peaks.items()},
-        )
-    to_s = tscale / res._time_scale
-    return dataclasses.replace(
-        res,
-        switch_times=res.switch_times * to_s,
-        switch_residuals=res.switch_residuals * wn * hb,
-        maxima={k: x * scales[k] for k, x in res.maxima.items()},
-        minima={k: x * scales[k] for k, x in res.minima.items()},
-        max_times={k: x * to_s for k, x in res.max_times.items()},
-        min_times={k: x * to_s for k, x in res.min_times.items()},
-        primary={k: x * scales[k] for k, x in res.primary.items()},
-        residual={k: x * scales[k] for k, x in res.residual.items()},
-        settle_bound={k: x * scales[k] for k, x in res.settle_bound.items()},
-        time_unit="s", scales=scales, _time_scale=tscale,
-    )
+    mdl = as_model(model)
+    chosen = _port_dampers(mdl, dampers)
+    energy = mdl.energy
+    if energy is None and callable(getattr(model, "energy_matrix", None)):
+        energy = np.asarray(model.energy_matrix(), float)
+        if energy.shape != (mdl.n_states,) * 2:
+            raise ParameterError(f"`energy_matrix()`: needs shape {(mdl.n_states,) * 2}, "
+                                 f"got {energy.shape}")
+    names, extra = _output_rows(mdl)
+    cp = contract_plant(mdl, energy, extra)
+    plant = cp.at_speed(speed)
+    rows = [plant.outputs.index(q) for q in names]  # the order of the names
+    plant = dataclasses.replace(plant, c=plant.c[rows], d=plant.d[rows], cf=plant.cf[rows],
+                                outputs=names)
+    plant = dataclasses.replace(plant, energy=_energy(mdl, plant))
+    wref, c0, hb = cp.frequency, cp.coefficient, bump.height
+    ratio = bump.frequency(speed) / wref
+    if not RATIO_RANGE[0] <= ratio <= RATIO_RANGE[1]:
+        raise ParameterError(
+            f"`speed`: {speed:g} m/s gives w / wn = {ratio:.4g} for the model's reference "
+            f"frequency {wref:.6g} rad/s; supported {RATIO_RANGE[0]:g} to {RATIO_RANGE[1]:g}")
+    laws = []
+    for port, dmp in zip(mdl.dampers, chosen, strict=True):
+        char = {key: without_null_edges(law.scaled(c0, wref * hb))
+                for key, law in dmp.characteristic().items()}
+        top = max(float(np.max(law.slopes)) for law in char.values())
+        if np.any([np.any(law.slopes < 0) for law in char.values()]):
+            raise ParameterError(f"damper {port.name!r}: coefficients must be >= 0")
+        if top > 2.0 * MAX_DAMPING_RATIO:
+            raise ParameterError(
+                f"damper {port.name!r}: coefficients up to {2.0 * MAX_DAMPING_RATIO * c0:.6g} "
+                f"N s/m are supported with this model, got {top * c0:.6g}")
+        laws.append(char)
+    run, segs, switches, phases = run_exact(plant, laws, ratio, until=until * wref)
+    scales = cp.scales(hb)
+    return build_response(plant, run, segs, switches, phases, ratio, time_scale=1.0 / wref,
+                          time_unit="s", scales=scales, velocity_scale=wref * hb)
 
 
 def make_damper(kind: str, zeta: float, alpha: float | None) -> Damper:
