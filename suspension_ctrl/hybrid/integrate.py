@@ -691,10 +691,13 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
         moving = 1.0 if edge == mode.hi[port] else -1.0
         w = w_end
         vel = mode.cw[:npt] @ w
-        switches.append((theta, float(vel[port]) - edge, port))
+        residual = float(vel[port]) - edge
         vel[port] = edge
-        region = tuple(run.choose(pi, region, port, w, edge, moving) if q == port else x
-                       for q, x in enumerate(region))
+        new = tuple(run.choose(pi, region, port, w, edge, moving) if q == port else x
+                    for q, x in enumerate(region))
+        if new != region:  # (rounding can touch an edge the motion does not cross)
+            switches.append((theta, residual, port))
+        region = new
         start_edges = [edge if q == port else _edge_at(law, float(vel[q]))
                        for q, law in enumerate(run.phase_laws[pi])]
         tiny_run = tiny_run + 1 if local <= 1e-9 * max(theta, 1.0) else 0
