@@ -353,6 +353,24 @@ def test_contract_path_matches_the_normalised_path(system, damper, speed):
         assert res.peaks["tyre_force"] == pytest.approx(peaks["tyre_force"], rel=1e-11)
 
 
+@pytest.mark.parametrize(("system", "stiffer", "names"), [
+    (SDOF.from_physical(300.0, 2e4, 0.0), SDOF.from_physical(300.0, 2.5e4, 0.0),
+     ("acceleration", "displacement", "relative_displacement")),
+    (QuarterCar(300.0, 30.0, 2.0e4, 0.0, 2.0e5), QuarterCar(300.0, 30.0, 2.5e4, 0.0, 2.0e5),
+     ("xs_ddot", "tyre_force", "suspension_travel")),
+])
+def test_force_law_of_travel_and_rate(system, stiffer, names):
+    # a force law 2000 v + 5000 d across the damper is a linear damper beside a spring
+    bump = VersedSineBump(0.06, 0.45)
+    law = hybrid.ForceLaw(lambda d, v, t: 2000.0 * v + 5000.0 * d)
+    sampled = hybrid.bump_response(system, law, bump, 3.0)
+    assert isinstance(sampled, hybrid.SampledHybridResponse)
+    assert sampled.time[-1] > 1.0  # seconds
+    exact = hybrid.bump_response(stiffer, hybrid.LinearDamper(2000.0), bump, 3.0)
+    for q in names:
+        assert sampled.peaks[q] == pytest.approx(exact.peaks[q], rel=1e-9), q
+
+
 def test_energy_matrices_of_the_vehicles():
     sd = SDOF.from_physical(300.0, 2e4, 500.0)
     np.testing.assert_array_equal(sd.model().energy, np.diag([2e4, 300.0]))

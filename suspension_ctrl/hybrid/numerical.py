@@ -100,6 +100,8 @@ def _rhs(plant: Plant, force, r: float):
 
 def _travel(plant: Plant, x: np.ndarray, u: np.ndarray) -> float:
     """Relative displacement across the damper (the integral of ``v``)."""
+    if plant.travel is not None:
+        return float(plant.travel[0] @ x + plant.travel[1] @ u)
     if plant.name == "sdof":
         return float(x[0])
     return float(x[0] - x[2])

@@ -52,6 +52,10 @@ class Plant:
         applied to every damper coefficient).
     attrs : dict
         Model parameters (for labels).
+    travel : tuple of ndarray, optional
+        ``(gz, hz)``, shapes ``(n,)`` and ``(3,)``: the relative displacement across the
+        damper ``gz x + hz u`` (for force laws of it); by default the SDOF's ``z`` or
+        the quarter car's ``xs - xu``.
     """
 
     name: str
@@ -67,6 +71,7 @@ class Plant:
     energy: np.ndarray
     critical: float
     attrs: dict
+    travel: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def n(self) -> int:
@@ -265,6 +270,8 @@ class ContractPlant:
         The outputs that are damper forces (scaled by ``coefficient frequency hb``).
     wheel_positions : tuple of float
         Distance of each wheel behind the first [m].
+    balance : ndarray
+        The diagonal ``T`` of the balanced states, ``x / hb = T x~``.
     """
 
     plant: HybridPlant
@@ -272,6 +279,7 @@ class ContractPlant:
     coefficient: float
     force_outputs: tuple[str, ...]
     wheel_positions: tuple[float, ...]
+    balance: np.ndarray
 
     def at_speed(self, speed: float) -> HybridPlant:
         """The plant with each wheel's delay ``frequency * position / speed``."""
@@ -368,7 +376,7 @@ def contract_plant(model, energy: np.ndarray | None = None,
         (0.0,) * model.n_wheels, tuple(p.name for p in ports),
         tuple(p.wheel for p in ports), p_energy)
     return ContractPlant(plant, float(wref), float(c0), tuple(forces),
-                         tuple(model.wheel_positions))
+                         tuple(model.wheel_positions), t)
 
 
 def check_energy(plant: HybridPlant, tol: float = 1e-8) -> None:
@@ -449,3 +457,36 @@ def lossless_energy(plant: HybridPlant) -> np.ndarray | None:
     except np.linalg.LinAlgError:
         return None
     return p / np.linalg.norm(p, 2)
+
+
+
+def one_damper_plant(cp: ContractPlant, model) -> Plant:
+    """The :class:`Plant` of a contract with one wheel and one damper (for force laws).
+
+    Raises
+    ------
+    ParameterError
+        If the model has several wheels or dampers.
+    """
+    from suspension_ctrl.errors import ParameterError
+
+    hp = cp.plant
+    if hp.n_ports != 1 or any(wheel != 0 for wheel, _ in hp.signals):
+        raise ParameterError(
+            "`dampers`: a ForceLaw is integrated numerically for a model with one wheel and "
+            f"one damper only; {model.name!r} has {model.n_wheels} wheel(s) and "
+            f"{hp.n_ports} damper(s)")
+    n = hp.n
+    bu = np.zeros((n, 3))
+    du = np.zeros((hp.c.shape[0], 3))
+    h = np.zeros(3)
+    hz = np.zeros(3)
+    port = model.dampers[0]
+    for j, (_, order) in enumerate(hp.signals):  # (y, y') into the columns (y, y', y'')
+        bu[:, order] += hp.bu[:, j]
+        du[:, order] += hp.d[:, j]
+        h[order] += hp.h[0, j]
+        hz[order] += port.d[0][j] * (cp.frequency if order == 1 else 1.0)
+    gz = port.c[0] * cp.balance
+    return Plant(hp.name, hp.a, bu, -hp.bf[:, 0], hp.g[0], h, hp.outputs, hp.c, du,
+                 hp.cf[:, 0], hp.energy, 1.0, {}, (gz, hz))

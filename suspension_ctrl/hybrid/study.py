@@ -38,10 +38,12 @@ from suspension_ctrl.hybrid.integrate import (
     simulate,
     without_null_edges,
 )
+from suspension_ctrl.hybrid.numerical import SampledHybridResponse
 from suspension_ctrl.hybrid.plants import (
     check_energy,
     contract_plant,
     lossless_energy,
+    one_damper_plant,
     quarter_car_plant,
     sdof_plant,
 )
@@ -151,11 +153,7 @@ def _port_dampers(model: Model, dampers: object) -> list[Damper]:
                 f"({', '.join(p.name for p in ports)}); give a dict {{port name: damper}}")
         chosen = [dampers]
     for p, dmp in zip(ports, chosen, strict=True):
-        if isinstance(dmp, ForceLaw):
-            raise ParameterError(
-                f"`dampers`: port {p.name!r}: a ForceLaw has no exact solution; the exact "
-                "runs take the piece-wise affine dampers of suspension_ctrl.hybrid.dampers")
-        if not hasattr(dmp, "characteristic"):
+        if not isinstance(dmp, ForceLaw) and not hasattr(dmp, "characteristic"):
             raise ParameterError(f"`dampers`: port {p.name!r}: not a damper description, "
                                  f"got {dmp!r}")
     return chosen
@@ -178,7 +176,8 @@ def _energy(model: Model, plant) -> np.ndarray:
 
 
 def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: VersedSineBump,
-                  speed: float, *, until: float = 0.0) -> HybridResponse:
+                  speed: float, *, until: float = 0.0
+                  ) -> HybridResponse | SampledHybridResponse:
     """Exact response in SI units of any model contract with switching dampers over a bump.
 
     Parameters
@@ -211,7 +210,11 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
         and the quarter car's results also carry the names they always had
         (``acceleration``, ``velocity``, ``damper_force``; ``xs_ddot``,
         ``tyre_deflection``...). Switch residuals in m/s, ``switch_ports`` naming the
-        damper of each switch, ``phase_times`` each wheel's bump start and end.
+        damper of each switch, ``phase_times`` each wheel's bump start and end. For a
+        :class:`~suspension_ctrl.hybrid.dampers.ForceLaw` (a model with one wheel and
+        one damper only; it has no exact solution), a
+        :class:`~suspension_ctrl.hybrid.numerical.SampledHybridResponse` of
+        ``solve_ivp`` in the same units (time in seconds).
 
     Notes
     -----
@@ -231,8 +234,8 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
     ------
     ParameterError
         For an unknown port, a single damper for a model with several ports, a
-        ``ForceLaw`` (no exact solution), a speed outside the supported frequency
-        ratios, or a model without a usable energy matrix.
+        ``ForceLaw`` on a model with several wheels or dampers, a speed outside the
+        supported frequency ratios, or a model without a usable energy matrix.
     ChatteringError
         If a damper's switches accumulate (or it is held on a breakpoint).
     """
@@ -263,6 +266,9 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
         raise ParameterError(
             f"`speed`: {speed:g} m/s gives w / wn = {ratio:.4g} for the model's reference "
             f"frequency {wref:.6g} rad/s; supported {RATIO_RANGE[0]:g} to {RATIO_RANGE[1]:g}")
+    if any(isinstance(dmp, ForceLaw) for dmp in chosen):
+        return _force_law_response(dataclasses.replace(cp, plant=plant), mdl, chosen[0],
+                                   bump, speed)
     laws = []
     for port, dmp in zip(mdl.dampers, chosen, strict=True):
         char = {key: without_null_edges(law.scaled(c0, wref * hb))
@@ -279,6 +285,27 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
     scales = cp.scales(hb)
     return build_response(plant, run, segs, switches, phases, ratio, time_scale=1.0 / wref,
                           time_unit="s", scales=scales, velocity_scale=wref * hb)
+
+
+def _force_law_response(cp, model: Model, damper: ForceLaw, bump: VersedSineBump,
+                        speed: float) -> SampledHybridResponse:
+    """A :class:`ForceLaw` on a one-wheel, one-damper contract: ``solve_ivp`` (DOP853)."""
+    from suspension_ctrl.hybrid.numerical import simulate_force_law
+
+    plant = one_damper_plant(cp, model)
+    wref, c0, hb = cp.frequency, cp.coefficient, bump.height
+    func = damper.func
+
+    def force(d, rate, theta):
+        return func(d * hb, rate * wref * hb, theta / wref) / (c0 * wref * hb)
+
+    nd = ForceLaw(force, tuple(b / (wref * hb) for b in damper.breakpoints))
+    res = simulate_force_law(plant, nd, bump.frequency(speed) / wref)
+    scales = cp.scales(hb)
+    return dataclasses.replace(
+        res, time=res.time * bump.duration(speed),
+        values={k: x * scales[k] for k, x in res.values.items()},
+        peaks={k: x * scales[k] for k, x in res.peaks.items()})
 
 
 def make_damper(kind: str, zeta: float, alpha: float | None) -> Damper:
