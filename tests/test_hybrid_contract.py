@@ -20,7 +20,7 @@ from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.models.contract import DamperPort, Model, RoadInput
 from suspension_ctrl.models.quarter_car import QuarterCar
 from suspension_ctrl.models.sdof import SDOF
-from suspension_ctrl.roads.profiles import VersedSineBump
+from suspension_ctrl.roads.profiles import TrapezoidBump, VersedSineBump
 
 TWO_PI = 2.0 * math.pi
 
@@ -150,18 +150,32 @@ def damper_of(kind, coef, alpha):
             "thesis": hybrid.PiecewiseLinearDamper.thesis_fitted}[kind]()
 
 
-def bar_reference(p, laws, height, length, speed, t_stop):
-    """Pieces ``(t0, t1, dense, regions, on)`` and the switches ``(t, port)``."""
+def versed_sine(height, length, speed):
+    """The road under a wheel from its reaching the bump, and the times it changes law."""
+    w = TWO_PI * speed / length
+
+    def y(t):
+        return 0.5 * height * (1.0 - math.cos(w * t))
+
+    return y, (0.0, length / speed)
+
+
+def bar_reference(p, laws, height, length, speed, t_stop, profile=None):
+    """Pieces ``(t0, t1, dense, regions, on)`` and the switches ``(t, port)``.
+
+    ``profile`` is ``(y, knots)``: the road under a wheel from its reaching the bump,
+    and the times (from then) where it changes law; default the versed sine.
+    """
     m, j, a, b = p["m"], p["j"], p["a"], p["b"]
     mu, ks, kt = p["mu"], p["ks"], p["kt"]
-    w = TWO_PI * speed / length
-    tp = length / speed
+    shape, knots = profile or versed_sine(height, length, speed)
+    tp = knots[-1]
     delays = (0.0, (a + b) / speed)
 
     def road(t, i, on):
         if not on[i]:
             return 0.0
-        return 0.5 * height * (1.0 - math.cos(w * (t - delays[i])))
+        return shape(t - delays[i])
 
     def travel(x):
         zb, th, zuf, zur = x[:4]
@@ -205,7 +219,7 @@ def bar_reference(p, laws, height, length, speed, t_stop):
                 "front_travel_rate": v[0], "rear_travel_rate": v[1],
                 "front_damper_force": f[0], "rear_damper_force": f[1]}
 
-    bounds = sorted({0.0, *delays, *(d + tp for d in delays)})
+    bounds = sorted({0.0, *(d + k for d in delays for k in knots)})
     phases = []
     for i, t0 in enumerate(bounds):
         t1 = bounds[i + 1] if i + 1 < len(bounds) else t_stop
@@ -536,3 +550,90 @@ def test_arguments_are_checked():
                              bump, 3.0)
     with pytest.raises(ParameterError, match="speed"):
         hybrid.bump_response(bar_model(), {}, bump, -1.0)
+
+
+# --- 5. roads linear between knots ---------------------------------------------------
+
+
+TRAPEZOID_CASES = [
+    ((("jounce-rebound", 3000.0, 0.3), ("jounce-rebound", 3500.0, 0.5)), 0.9, 0.3, 3.0),
+    ((("switched", 2500.0, 0.2), ("thesis", 0.0, 0.0)), 3.0, 1.0, 6.0),
+    ((("linear", 1500.0, 1.0), ("linear", 2500.0, 1.0)), 0.6, 0.0, 2.0),
+]
+
+
+@pytest.mark.parametrize(("spec", "length", "top", "speed"), TRAPEZOID_CASES)
+def test_trapezoid_two_wheels_match_the_reference(spec, length, top, speed):
+    height = 0.04
+    bump = TrapezoidBump(length, height, top)
+    dampers = {name: damper_of(*s) for name, s in zip(("front", "rear"), spec, strict=True)}
+    res = hybrid.bump_response(bar_model(), dampers, bump, speed)
+    knots, heights = bump.time_knots(speed)
+    assert res.phase_times[0] == pytest.approx(knots[1], rel=1e-14)
+
+    def shape(t):
+        return float(np.interp(t, knots, heights))
+
+    laws = [laws_of(*s) for s in spec]
+    t_stop = max(res.run_end, (CAR["a"] + CAR["b"]) / speed + length / speed + 3.0)
+    pieces, switches, outputs = bar_reference(CAR, laws, height, length, speed, t_stop,
+                                              profile=(shape, tuple(knots)))
+    names = (*OUTPUTS, "front_damper_force", "rear_damper_force")
+    ref = reference_peaks(pieces, outputs, names)
+    for q in names:
+        assert res.peaks[q] == pytest.approx(ref[q][0], rel=1e-8), q
+    want = [t for t, _ in switches if 1e-9 < t <= res.run_end - 1e-9]
+    got = res.switch_times[:len(want)]
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-8)
+
+
+def test_trapezoid_sdof_with_its_velocity_input():
+    # the SDOF's damper sees y' directly: it jumps at every knot of the road
+    m, k, height, speed = 300.0, 2e4, 0.05, 3.0
+    bump = TrapezoidBump(0.9, height, 0.3)
+    res = hybrid.bump_response(SDOF.from_physical(m, k, 0.0), hybrid.JounceRebound(3000.0, 0.3),
+                               bump, speed)
+    knots, heights = bump.time_knots(speed)
+    slopes = np.diff(heights) / np.diff(knots)
+
+    def road(t):
+        i = int(np.searchsorted(knots, t, side="right")) - 1
+        if not 0 <= i < slopes.size:
+            return 0.0, 0.0
+        return heights[i] + slopes[i] * (t - knots[i]), slopes[i]
+
+    def force(vel, region):
+        return (3000.0 if region else 900.0) * vel
+
+    best = 0.0
+    x = np.zeros(2)
+    bounds = [*knots, max(res.run_end, knots[-1] + 3.0)]
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        t = a
+        while t < b:
+            mid = 0.5 * (t + b)
+            region = int(x[1] - road(min(t + 1e-12, mid))[1] > 0)
+
+            def rhs(tt, xx, region=region, a=a, b=b):
+                y, yd = road(min(max(tt, a), b - 1e-15))
+                return [xx[1], (-k * (xx[0] - y) - force(xx[1] - yd, region)) / m]
+
+            def edge(tt, xx, a=a, b=b):
+                return xx[1] - road(min(max(tt, a), b - 1e-15))[1]
+
+            edge.terminal = True
+            sol = solve_ivp(rhs, (t, b), x, method="DOP853", rtol=1e-12, atol=1e-16,
+                            events=edge, dense_output=True)
+            end = float(sol.t[-1])
+            tt = np.linspace(t, end, 4001)
+            st = sol.sol(tt)
+            for i in range(tt.size):
+                y, yd = road(min(max(tt[i], a), b - 1e-15))
+                best = max(best, abs((-k * (st[0, i] - y) - force(st[1, i] - yd, region)) / m))
+            x = sol.y[:, -1]
+            if end - t < 1e-12:
+                x = sol.sol(min(t + 1e-9, b))
+                end = min(t + 1e-9, b)
+            t = end
+    assert res.peaks["acceleration"] == pytest.approx(best, rel=1e-6)
+    assert res.switch_times.size >= 1

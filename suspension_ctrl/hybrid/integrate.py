@@ -311,11 +311,11 @@ class _Run:
         if key not in self._by_index:
             laws = self.phase_laws[phase_i]
             ph = self.phases[phase_i]
-            shared = (self.plant_key, ph.label, ph.rotating, ph.u0.tobytes(), ph.uc.tobytes(),
+            shared = (self.plant_key, ph.label, ph.generator, ph.u0.tobytes(), ph.uc.tobytes(),
                       ph.us.tobytes(),
                       *((float(law.slopes[k]), float(law.intercepts[k]), *law.bounds(k),
                          law.labels[k]) for law, k in zip(laws, region, strict=True)),
-                      self.r if ph.rotating else None)
+                      self.r if ph.generator == "sine" else None)
             mode = _MODE_CACHE.get(shared)
             if mode is None:
                 if len(_MODE_CACHE) > 4096:
@@ -584,24 +584,30 @@ def _grid(seg, a: float, b: float) -> np.ndarray:
 
 
 def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ratio: float,
-              *, max_switches: int = 20000, until: float = 0.0
+              *, max_switches: int = 20000, until: float = 0.0,
+              phases: list[Phase] | None = None
               ) -> tuple[_Run, list[SegmentRecord], list, list[Phase]]:
     """Event-driven exact solution; returns the run state, segments, switches and phases.
 
+    ``phases`` are the road's (:func:`~suspension_ctrl.hybrid.segments.versed_sine_phases`
+    by default, :func:`~suspension_ctrl.hybrid.segments.ramp_phases` for a road linear
+    between knots); the first starts at 0 with the generator at ``(1, 0, 1)`` for the
+    versed sine, ``(0, 0, 1)`` for ramps.
     ``laws[p]`` is damper ``p``'s law in each phase (``"during"`` while its own wheel is
     on the bump, ``"after"`` otherwise). A switch is ``(theta, residual, damper)``.
     """
-    phases = versed_sine_phases(plant, ratio)
+    if phases is None:
+        phases = versed_sine_phases(plant, ratio)
     run = _Run(plant, laws, ratio, max_switches, phases)
     n = plant.n
     npt = plant.n_ports
     w = np.zeros(n + 3)
-    w[n] = 1.0  # cos(0)
+    pi = 0
+    phase = phases[0]
+    w[n:n + 2] = _generator_start(phase, ratio)  # (cos(0), sin(0)) for the versed sine
     w[n + 2] = 1.0
     theta = 0.0
     run.theta = 0.0
-    pi = 0
-    phase = phases[0]
     vel = run.velocity(pi, w)
     region = run.choose_all(pi, w, vel)
     start_edges = [_edge_at(law, float(x)) for law, x in zip(run.phase_laws[pi], vel,
@@ -618,14 +624,14 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
         seg = segment(mode, w, ratio)
         segments.append(SegmentRecord(theta, theta, phase.label, label(region), mode.label,
                                       w.copy()))
-        phase_i = 0 if phase.rotating else 1
+        phase_i = 1 if phase.final else 0
         local = 0.0
         chunk_h = TWO_PI / max(seg.fastest, 1e-12) / _SAMPLES_PER_PERIOD * _CHUNK
         covered_undamped = 0.0
         exit_hit = None
         while True:
             end_local = local + chunk_h
-            if phase.rotating:
+            if not phase.final:
                 end_local = min(end_local, phase.end - theta)
             tau = _grid(seg, local, end_local)
             vals = seg.values(tau, 0)
@@ -645,9 +651,9 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
                 break
             _extremes(run, phase_i, seg, tau, vals, d1, theta)
             local = end_local
-            if phase.rotating and theta + local >= phase.end * (1 - 1e-15):
+            if not phase.final and theta + local >= phase.end * (1 - 1e-15):
                 break
-            if not phase.rotating:
+            if phase.final:
                 if theta + local >= until and _settled(run, seg.state(local)):
                     break
                 if not mode.damped:
@@ -669,18 +675,15 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
         theta = theta + local
         run.theta = theta
         if exit_hit is None:
-            if phase.rotating:
-                # a wheel reaches or leaves the bump: the inputs change, the generator
-                # runs on until the last wheel is off (then it is switched off)
+            if not phase.final:
+                # a wheel reaches or leaves the bump (or a knot of the road): the inputs
+                # change; the generator runs on until the last wheel is off
                 pi += 1
                 phase = phases[pi]
                 w = w_end.copy()
                 theta = phase.start
                 run.theta = theta
-                if phase.rotating:
-                    w[n], w[n + 1] = math.cos(ratio * theta), math.sin(ratio * theta)
-                else:
-                    w[n] = w[n + 1] = 0.0
+                w[n:n + 2] = _generator_start(phase, ratio)
                 vel = run.velocity(pi, w)
                 region = run.choose_all(pi, w, vel)
                 start_edges = [_edge_at(law, float(x))
@@ -709,9 +712,16 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
             )
         if len(switches) > max_switches:
             raise SimulationError(f"more than {max_switches} damper switches; stopping")
-        if not phase.rotating and theta >= until and _settled(run, w):
+        if phase.final and theta >= until and _settled(run, w):
             break
     return run, segments, switches, phases
+
+
+def _generator_start(phase: Phase, ratio: float) -> tuple[float, float]:
+    """The generator's first two components at the start of ``phase``."""
+    if phase.generator == "sine":  # (cos, sin) of the time since the first wheel's start
+        return math.cos(ratio * phase.start), math.sin(ratio * phase.start)
+    return 0.0, 0.0  # the ramp's time from the phase's start; nothing after the road
 
 
 def _edge_at(law: PiecewiseAffine, vel: float) -> float | None:

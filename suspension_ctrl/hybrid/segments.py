@@ -46,10 +46,14 @@ class Phase:
         Its times [theta] (``end`` is ``inf`` for the last phase).
     on : tuple of bool
         Whether each wheel is on the bump.
-    rotating : bool
-        Whether the input generator ``(cos, sin)`` runs (until the last wheel is off).
+    generator : str
+        ``"sine"``: the generator ``(cos(r theta), sin(r theta), 1)`` runs (until the
+        last wheel is off the versed sine); ``"ramp"``: it is ``(theta - start, 0, 1)``
+        (a road linear in time between knots); ``"none"``: every wheel is past the bump
+        and the road is flat (the final phase).
     u0, uc, us : ndarray
-        ``(k,)``: the road inputs are ``u0 + uc cos(r theta) + us sin(r theta)``.
+        ``(k,)``: the road inputs are ``u0 + uc g0 + us g1`` over the generator's first
+        two components ``g0``, ``g1``.
     """
 
     index: int
@@ -57,15 +61,20 @@ class Phase:
     start: float
     end: float
     on: tuple[bool, ...]
-    rotating: bool
+    generator: str
     u0: np.ndarray
     uc: np.ndarray
     us: np.ndarray
 
     @property
     def final(self) -> bool:
-        """Whether every wheel is past the bump."""
-        return not self.rotating
+        """Whether every wheel is past the bump (the road flat from here on)."""
+        return self.generator == "none"
+
+    @property
+    def rotating(self) -> bool:
+        """Whether the generator is the versed sine's ``(cos, sin)``."""
+        return self.generator == "sine"
 
 
 def versed_sine_phases(plant: HybridPlant, ratio: float) -> list[Phase]:
@@ -92,6 +101,7 @@ def versed_sine_phases(plant: HybridPlant, ratio: float) -> list[Phase]:
         mid = 0.5 * (t0 + t1) if np.isfinite(t1) else np.inf
         on = tuple(bool(d <= mid <= d + dur) for d in delays)
         rotating = bool(np.isfinite(t1))
+        generator = "sine" if rotating else "none"
         u0, uc, us = np.zeros(k), np.zeros(k), np.zeros(k)
         for j, (wheel, order) in enumerate(plant.signals):
             if not on[wheel]:
@@ -114,7 +124,73 @@ def versed_sine_phases(plant: HybridPlant, ratio: float) -> list[Phase]:
                 " on bump"
         else:
             label = f"between wheels ({i})"
-        phases.append(Phase(i, label, float(t0), t1, on, rotating, u0, uc, us))
+        phases.append(Phase(i, label, float(t0), t1, on, generator, u0, uc, us))
+    return phases
+
+
+def ramp_phases(plant: HybridPlant, knots: np.ndarray, heights: np.ndarray) -> list[Phase]:
+    """The phases of ``plant`` on a road linear in time between ``knots`` [theta].
+
+    Wheel ``j`` meets knot ``k`` at ``delays[j] + knots[k]`` with the height
+    ``heights[k]`` (over the bump's height); before the first knot and after the last
+    the road is flat at 0 (``heights[0]`` and ``heights[-1]`` must be 0). In each phase
+    every input is ``u0 + uc (theta - start)``: the height at the phase's start and the
+    slope (a velocity input is the slope).
+
+    Raises
+    ------
+    ParameterError
+        If the road does not start and end at height 0, or an input is an acceleration
+        (impulses at the knots).
+    """
+    from suspension_ctrl.errors import ParameterError
+
+    knots = np.asarray(knots, float)
+    heights = np.asarray(heights, float)
+    if heights[0] != 0.0 or abs(heights[-1]) > 1e-12 * max(np.max(np.abs(heights)), 1e-300):
+        raise ParameterError("`bump`: the road must start and end at height 0 (the exact run "
+                             f"ends on flat road), got {heights[0]:g} and {heights[-1]:g}")
+    if any(order > 1 for _, order in plant.signals):
+        raise ParameterError("`bump`: a road linear between knots has impulsive "
+                             "accelerations; the plant's inputs must be displacements "
+                             "and velocities")
+    delays = np.asarray(plant.delays, float)
+    slopes = np.diff(heights) / np.diff(knots)
+    times = np.unique(np.concatenate([[0.0], (delays[:, None] + knots[None, :]).ravel()]))
+    keep = [0]
+    for i in range(1, times.size):
+        if times[i] - times[keep[-1]] > 1e-12 * max(times[i], 1.0):
+            keep.append(i)
+    times = times[keep]
+    k = len(plant.signals)
+    single = delays.size == 1
+    phases = []
+    for i, t0 in enumerate(times):
+        t1 = float(times[i + 1]) if i + 1 < times.size else np.inf
+        mid = 0.5 * (t0 + t1) if np.isfinite(t1) else np.inf
+        piece = [int(np.searchsorted(knots, mid - d, side="right")) - 1 for d in delays]
+        on = tuple(0 <= p < knots.size - 1 for p in piece)
+        u0, uc, us = np.zeros(k), np.zeros(k), np.zeros(k)
+        for j, (wheel, order) in enumerate(plant.signals):
+            p = piece[wheel]
+            if not on[wheel]:
+                continue
+            if order == 0:
+                u0[j] = heights[p] + slopes[p] * (t0 - delays[wheel] - knots[p])
+                uc[j] = slopes[p]
+            else:
+                u0[j] = slopes[p]
+        final = not np.isfinite(t1)
+        if final:
+            label = "after"
+        elif single:
+            label = f"during: piece {piece[0] + 1}" if on[0] else "before"
+        else:
+            label = "road: " + ", ".join(
+                f"wheel {w} piece {p + 1}" for w, p in enumerate(piece) if on[w]) if any(
+                on) else f"between pieces ({i})"
+        phases.append(Phase(i, label, float(t0), t1, on, "none" if final else "ramp",
+                            u0, uc, us))
     return phases
 
 
@@ -187,6 +263,8 @@ def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine]
     if phase.rotating:
         m[n, n + 1] = -r
         m[n + 1, n] = r
+    elif phase.generator == "ramp":
+        m[n, n + 2] = 1.0  # (theta - start)' = 1
     rows = np.vstack([np.hstack([plant.g, np.zeros((nport, 3))]),
                       np.hstack([ck, np.zeros((ck.shape[0], 3))])])
     rows[:nport, n] = plant.h @ uc
@@ -203,7 +281,7 @@ def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine]
     freqs = np.unique(np.round(np.abs(lam.imag[lam.imag > 1e-12]), 12))
     modal = None
     cond = np.linalg.cond(vec)
-    if np.isfinite(cond) and cond < _EIG_CONDITION_LIMIT:
+    if phase.generator != "ramp" and np.isfinite(cond) and cond < _EIG_CONDITION_LIMIT:
         shift = 1j * r * np.eye(n) - ak if phase.rotating else None
         if shift is None or np.linalg.cond(shift) < _SHIFT_CONDITION_LIMIT:
             vinv = np.linalg.inv(vec)

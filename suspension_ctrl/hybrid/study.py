@@ -47,6 +47,7 @@ from suspension_ctrl.hybrid.plants import (
     quarter_car_plant,
     sdof_plant,
 )
+from suspension_ctrl.hybrid.segments import ramp_phases
 from suspension_ctrl.models.contract import Model, as_model
 from suspension_ctrl.roads.profiles import VersedSineBump
 
@@ -193,9 +194,13 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
         named keeping their own linear coefficient. A
         :class:`~suspension_ctrl.hybrid.dampers.SwitchedAtBump` on a port takes its
         "during" law while that port's own wheel is on the bump.
-    bump : VersedSineBump
-        Height [m] and length [m]; wheel ``i`` meets it ``wheel_positions[i] / speed``
-        after the first wheel.
+    bump : VersedSineBump, TrapezoidBump or SampledProfile
+        The road feature; wheel ``i`` meets it ``wheel_positions[i] / speed`` after the
+        first wheel. A road linear between knots (:class:`TrapezoidBump`, a
+        :class:`SampledProfile` starting and ending at height 0) is solved as exactly:
+        between knots every input is linear in time (the generator ``(1, t)``), each
+        wheel's knots are phase boundaries, and ``SwitchedAtBump`` takes its "during"
+        law from its wheel's first knot to its last.
     speed : float
         Vehicle speed [m/s], > 0.
     until : float
@@ -241,8 +246,10 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
     """
     import dataclasses
 
-    if not isinstance(bump, VersedSineBump):
-        raise ParameterError(f"`bump`: must be a VersedSineBump, got {bump!r}")
+    ramp = not isinstance(bump, VersedSineBump) and callable(getattr(bump, "time_knots", None))
+    if not (isinstance(bump, VersedSineBump) or ramp):
+        raise ParameterError(f"`bump`: must be a VersedSineBump or a road linear between knots "
+                             f"(TrapezoidBump, SampledProfile), got {bump!r}")
     speed = v.positive_scalar("speed", speed)
     until = v.nonnegative_scalar("until", until)
     mdl = as_model(model)
@@ -260,13 +267,26 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
     plant = dataclasses.replace(plant, c=plant.c[rows], d=plant.d[rows], cf=plant.cf[rows],
                                 outputs=names)
     plant = dataclasses.replace(plant, energy=_energy(mdl, plant))
-    wref, c0, hb = cp.frequency, cp.coefficient, bump.height
-    ratio = bump.frequency(speed) / wref
+    wref, c0 = cp.frequency, cp.coefficient
+    phases = None
+    if ramp:
+        knots, heights = (np.asarray(x, float) for x in bump.time_knots(speed))
+        hb = float(np.max(np.abs(heights)))
+        if not hb > 0:
+            raise ParameterError(f"`bump`: the road {bump!r} has no height")
+        ratio = TWO_PI / (wref * float(knots[-1] - min(knots[0], 0.0)))
+        phases = ramp_phases(plant, knots * wref, heights / hb)
+    else:
+        hb = bump.height
+        ratio = bump.frequency(speed) / wref
     if not RATIO_RANGE[0] <= ratio <= RATIO_RANGE[1]:
         raise ParameterError(
             f"`speed`: {speed:g} m/s gives w / wn = {ratio:.4g} for the model's reference "
             f"frequency {wref:.6g} rad/s; supported {RATIO_RANGE[0]:g} to {RATIO_RANGE[1]:g}")
     if any(isinstance(dmp, ForceLaw) for dmp in chosen):
+        if ramp:
+            raise ParameterError("`dampers`: a ForceLaw is integrated over the versed sine "
+                                 "only")
         return _force_law_response(dataclasses.replace(cp, plant=plant), mdl, chosen[0],
                                    bump, speed)
     laws = []
@@ -281,7 +301,8 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
                 f"damper {port.name!r}: coefficients up to {2.0 * MAX_DAMPING_RATIO * c0:.6g} "
                 f"N s/m are supported with this model, got {top * c0:.6g}")
         laws.append(char)
-    run, segs, switches, phases = run_exact(plant, laws, ratio, until=until * wref)
+    run, segs, switches, phases = run_exact(plant, laws, ratio, until=until * wref,
+                                            phases=phases)
     scales = cp.scales(hb)
     return build_response(plant, run, segs, switches, phases, ratio, time_scale=1.0 / wref,
                           time_unit="s", scales=scales, velocity_scale=wref * hb)
