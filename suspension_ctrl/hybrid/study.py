@@ -1,9 +1,12 @@
 """Physical models with switching dampers, and bi-state shock response spectra.
 
-:func:`bump_response` takes an :class:`~suspension_ctrl.models.sdof.SDOF` or a
-:class:`~suspension_ctrl.models.quarter_car.QuarterCar` in SI units with a damper in SI units
-(N s/m, m/s, N) and returns the exact response in SI units (time in seconds). The
-model's own damping is replaced by the damper.
+:func:`bump_response` takes any model contract
+(:class:`~suspension_ctrl.models.contract.Model`, or a vehicle with ``.model()``: the
+SDOF, the quarter car, the half car) with one damper per damper port in SI units (N s/m,
+m/s, N) and returns the exact response in SI units (time in seconds from the first wheel
+reaching the bump). The hybrid plant is built from the contract alone: the bare matrices
+of ``without_dampers()``, each port's force column and its relative velocity row, each
+wheel's road input delayed by its position (:func:`~suspension_ctrl.hybrid.plants.contract_plant`).
 
 :func:`bistate_spectrum` sweeps the normalised SDOF or quarter car over frequency
 ratio, damping level and damper ratio ``alpha`` for the reference study's bi-state
@@ -26,7 +29,6 @@ from suspension_ctrl.hybrid.dampers import (
     ForceLaw,
     JounceRebound,
     LinearDamper,
-    PiecewiseAffine,
     SwitchedAtBump,
 )
 from suspension_ctrl.hybrid.integrate import (
@@ -57,16 +59,6 @@ if TYPE_CHECKING:
 
 #: Damper kinds of :func:`bistate_spectrum` (and the command line's ``--damper``).
 DAMPER_KINDS = ("linear", "jounce-rebound", "switched")
-
-
-@dataclasses.dataclass(frozen=True)
-class _Scaled:
-    """A damper's characteristic in another plant's units."""
-
-    laws: dict[str, PiecewiseAffine]
-
-    def characteristic(self) -> dict[str, PiecewiseAffine]:
-        return self.laws
 
 
 #: Output names of the former SDOF and quarter-car results, by the contract's
