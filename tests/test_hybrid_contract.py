@@ -637,3 +637,59 @@ def test_trapezoid_sdof_with_its_velocity_input():
             t = end
     assert res.peaks["acceleration"] == pytest.approx(best, rel=1e-6)
     assert res.switch_times.size >= 1
+
+
+def two_quarter_cars(front, rear, distance):
+    """Two quarter cars side by side, ``distance`` apart, as one contract (no energy)."""
+    models = [car.model() for car in (front, rear)]
+    n = 4
+    a = np.zeros((8, 8))
+    b = np.zeros((8, 4))
+    c_rows, d_rows, names = [], [], []
+    for i, m in enumerate(models):
+        a[n * i:n * i + n, n * i:n * i + n] = m.a
+        b[n * i:n * i + n, i] = m.b[:, 0]
+        b[n * i:n * i + n, 2 + i] = m.b[:, 1]
+        for j, name in enumerate(m.outputs):
+            cr = np.zeros(8)
+            cr[n * i:n * i + n] = m.c[j]
+            dr = np.zeros(4)
+            dr[i], dr[2 + i] = m.d[j, 0], m.d[j, 1]
+            c_rows.append(cr)
+            d_rows.append(dr)
+            names.append(f"{('front', 'rear')[i]}_{name}")
+    ports = []
+    for i, m in enumerate(models):
+        port = m.dampers[0]
+        cz = np.zeros((2, 8))
+        cz[:, n * i:n * i + n] = port.c
+        ports.append(DamperPort(("front", "rear")[i], wheel=i, force=2 + i, c=cz,
+                                d=np.zeros((2, 4)), coefficient=port.coefficient))
+    return Model(a, b, np.array(c_rows), np.array(d_rows), inputs=(RoadInput(0), RoadInput(1)),
+                 outputs=tuple(names), wheel_positions=(0.0, distance), dampers=tuple(ports),
+                 name="two quarter cars")
+
+
+def test_uncoupled_wheels_are_two_delayed_quarter_cars():
+    # each corner is its own quarter car, the rear one delayed by distance / speed; the
+    # model gives no energy: each corner's energy, in any positive proportion, bounds it
+    front = QuarterCar(300.0, 30.0, 2.0e4, 1000.0, 2.0e5)
+    rear = QuarterCar(350.0, 40.0, 2.4e4, 1200.0, 2.2e5)
+    distance, speed = 2.5, 3.0
+    bump = VersedSineBump(0.05, 0.45)
+    dampers = {"front": hybrid.JounceRebound(3000.0, 0.3),
+               "rear": hybrid.SwitchedAtBump(2500.0, 0.2)}
+    both = hybrid.bump_response(two_quarter_cars(front, rear, distance), dampers, bump, speed)
+    for side, car, delay in (("front", front, 0.0), ("rear", rear, distance / speed)):
+        alone = hybrid.bump_response(car, dampers[side], bump, speed)
+        for q in car.model().outputs:
+            assert both.peaks[f"{side}_{q}"] == pytest.approx(alone.peaks[q], rel=1e-11), q
+            assert both.peak_times[f"{side}_{q}"] == pytest.approx(
+                alone.peak_times[q] + delay, abs=1e-10), q
+        assert both.peaks[f"{side}_damper_force"] == pytest.approx(
+            alone.peaks["damper_force"], rel=1e-11)
+    front_switches = both.switch_times[np.array(both.switch_ports) == "front"]
+    alone = hybrid.bump_response(front, dampers["front"], bump, speed)
+    n = min(front_switches.size, alone.switch_times.size)
+    assert n >= 2
+    np.testing.assert_allclose(front_switches[:n], alone.switch_times[:n], atol=1e-10)

@@ -124,7 +124,7 @@ class HybridResponse:
     max_times, min_times : dict of str to float
         When they occur, in the result's time unit.
     primary, residual : dict of str to float
-        Largest ``|q|`` during and after the bump.
+        Largest ``|q|`` during the bump (until the last wheel leaves it) and after.
     settle_bound : dict of str to float
         Bound on every later ``|q|`` when the run stopped (from the stored energy).
     time_unit : str

@@ -413,51 +413,55 @@ def lossless_energy(plant: HybridPlant) -> np.ndarray | None:
     """An energy matrix for a plant whose bare dynamics conserve a quadratic form.
 
     Solves ``P A + A^T P = 0`` with ``P bf_p = -mu_p g_p^T`` for symmetric ``P`` and the
-    ``mu_p`` (a linear system); returns ``P`` when the solutions are one line of
-    positive definite matrices (as for springs and masses, whose energy it then is, up
-    to a factor), else ``None``.
+    ``mu_p`` (a linear system). Its solutions are a linear space: one line for springs
+    and masses coupled into one body (their energy, up to a factor); for uncoupled
+    parts (two quarter cars side by side) each part's energy can take its own factor,
+    and a combination with ``P`` positive definite and every ``mu_p > 0`` is searched
+    for. Returns ``P`` (norm 1), or ``None`` when there is none (the bare dynamics
+    dissipate or gain energy of their own, or a damper does not act through it).
     """
     n = plant.n
     nport = plant.n_ports
     iu = np.triu_indices(n)
-    nvar = iu[0].size + nport
-    basis = []
-    for i in range(iu[0].size):
+    nsym = iu[0].size
+    cols = []
+    for i in range(nsym):
         e = np.zeros((n, n))
         e[iu[0][i], iu[1][i]] = e[iu[1][i], iu[0][i]] = 1.0
-        basis.append(e)
-    rows = []
-    for i in range(nvar):
-        if i < len(basis):
-            e = basis[i]
-            lyap = e @ plant.a + plant.a.T @ e
-            cons = [lyap[iu]] + [e @ plant.bf[:, j] for j in range(nport)]
-        else:
-            j = i - len(basis)
-            cons = [np.zeros(iu[0].size)] + [
-                plant.g[q] if q == j else np.zeros(n) for q in range(nport)]
-        rows.append(np.concatenate(cons))
-    mat = np.array(rows).T
+        lyap = e @ plant.a + plant.a.T @ e
+        cols.append(np.concatenate([lyap[iu], *(e @ plant.bf[:, j] for j in range(nport))]))
+    for j in range(nport):
+        cols.append(np.concatenate([np.zeros(nsym), *(
+            plant.g[q] if q == j else np.zeros(n) for q in range(nport))]))
+    mat = np.array(cols).T
     _, sv, vt = np.linalg.svd(mat)
-    tol = 1e-10 * max(float(sv[0]), 1e-300)
-    rank = int(np.sum(sv > tol))
+    rank = int(np.sum(sv > 1e-10 * max(float(sv[0]), 1e-300)))
     null = vt[rank:]
-    if null.shape[0] != 1:
+    if null.shape[0] == 0 or null.shape[0] > 12:
         return None
-    sol = null[0]
-    p = np.zeros((n, n))
-    p[iu] = sol[:iu[0].size]
-    p = p + p.T - np.diag(np.diag(p))
-    if np.trace(p) < 0:
-        p, sol = -p, -sol
-    if np.any(sol[iu[0].size:] <= 0):
-        return None
-    try:
-        np.linalg.cholesky(p)
-    except np.linalg.LinAlgError:
-        return None
-    return p / np.linalg.norm(p, 2)
 
+    def unpack(sol: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        p = np.zeros((n, n))
+        p[iu] = sol[:nsym]
+        return p + np.triu(p, 1).T, sol[nsym:]
+
+    def score(sol: np.ndarray) -> float:
+        p, mu = unpack(sol)
+        size = max(float(np.linalg.norm(p, 2)), 1e-300)
+        lam = float(np.linalg.eigvalsh(p)[0]) / size
+        return min(lam, float(mu.min(initial=np.inf)) / max(float(np.abs(mu).max(
+            initial=0.0)), 1e-300)) if mu.size else lam
+
+    rng = np.random.default_rng(0)
+    trials = [null[0], -null[0]]
+    if null.shape[0] > 1:  # combinations: each part of the plant its own factor
+        trials += [sgn * v for v in null for sgn in (1.0, -1.0)]
+        trials += [c @ null for c in rng.standard_normal((400, null.shape[0]))]
+    best = max(trials, key=score)
+    if not score(best) > 1e-9:
+        return None
+    p, _ = unpack(best)
+    return p / np.linalg.norm(p, 2)
 
 
 def one_damper_plant(cp: ContractPlant, model) -> Plant:
