@@ -693,3 +693,23 @@ def test_uncoupled_wheels_are_two_delayed_quarter_cars():
     n = min(front_switches.size, alone.switch_times.size)
     assert n >= 2
     np.testing.assert_allclose(front_switches[:n], alone.switch_times[:n], atol=1e-10)
+
+
+def test_a_model_without_dampers_stops_by_its_lyapunov_form():
+    # the SDOF with its linear damper in A and no damper port: no conserved form, but
+    # the bare plant is stable; its peaks are the linear closed form's
+    from suspension_ctrl.engine import closed_form
+
+    sdof = SDOF.from_physical(300.0, 2e4, 800.0)
+    m = sdof.model()
+    bare = Model(m.a, m.b[:, :2], m.c, m.d[:, :2], inputs=m.inputs, outputs=m.outputs,
+                 states=m.states)
+    bump = VersedSineBump(0.05, 0.45)
+    res = hybrid.bump_response(bare, {}, bump, 3.0)
+    assert res.outputs == m.outputs
+    ratio = bump.frequency(3.0) / sdof.wn
+    want = closed_form.normalised_peaks(ratio, sdof.zeta)
+    hb = bump.height
+    for q, unit in (("acceleration", sdof.wn**2 * hb), ("displacement", hb),
+                    ("relative_displacement", hb), ("relative_velocity", sdof.wn * hb)):
+        assert res.peaks[q] == pytest.approx(float(want[q].peak) * unit, rel=1e-11), q

@@ -55,6 +55,7 @@ from suspension_ctrl.roads.profiles import VersedSineBump
 
 if TYPE_CHECKING:
     from suspension_ctrl.analysis.spectra import ShockSpectrum
+    from suspension_ctrl.roads.profiles import SampledProfile, TrapezoidBump
 
 
 #: Damper kinds of :func:`bistate_spectrum` (and the command line's ``--damper``).
@@ -159,6 +160,18 @@ def _energy(model: Model, plant) -> np.ndarray:
         check_energy(plant)
         return plant.energy
     p = lossless_energy(plant)
+    if p is None and np.all(np.linalg.eigvals(plant.a).real < 0):
+        # a stable bare plant: a Lyapunov form, if every damper dissipates through it
+        from scipy.linalg import solve_continuous_lyapunov
+
+        q = solve_continuous_lyapunov(plant.a.T, -np.eye(plant.n))
+        q = 0.5 * (q + q.T)
+        try:
+            np.linalg.cholesky(q)
+            check_energy(dataclasses.replace(plant, energy=q))
+            p = q / np.linalg.norm(q, 2)
+        except (np.linalg.LinAlgError, ParameterError):
+            p = None
     if p is None:
         raise ParameterError(
             f"`model`: {model.name!r} gives no energy matrix (Model.energy) and its bare "
@@ -168,7 +181,8 @@ def _energy(model: Model, plant) -> np.ndarray:
     return p
 
 
-def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: VersedSineBump,
+def bump_response(model: object, dampers: Damper | dict[str, Damper],
+                  bump: VersedSineBump | TrapezoidBump | SampledProfile,
                   speed: float, *, until: float = 0.0
                   ) -> HybridResponse | SampledHybridResponse:
     """Exact response in SI units of any model contract with switching dampers over a bump.
@@ -223,7 +237,9 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
     dissipates), else the vehicle's ``energy_matrix()`` if it has one, else the one
     quadratic form the bare dynamics conserve with every damper dissipating through it
     (the springs' and masses' energy of a model without other damping, found by
-    solving linear equations). A model with none of these is refused
+    solving linear equations), else, for a stable bare plant, the Lyapunov form ``P A +
+    A^T P = -I`` if every damper dissipates through it (a model without dampers). A
+    model with none of these is refused
     (:class:`~suspension_ctrl.errors.ParameterError`): its run could not tell when its
     peaks are final.
 
@@ -258,7 +274,6 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
     rows = [plant.outputs.index(q) for q in names]  # the order of the names
     plant = dataclasses.replace(plant, c=plant.c[rows], d=plant.d[rows], cf=plant.cf[rows],
                                 outputs=names)
-    plant = dataclasses.replace(plant, energy=_energy(mdl, plant))
     wref, c0 = cp.frequency, cp.coefficient
     phases = None
     if ramp:
@@ -281,6 +296,7 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper], bump: Vers
                                  "only")
         return _force_law_response(dataclasses.replace(cp, plant=plant), mdl, chosen[0],
                                    bump, speed)
+    plant = dataclasses.replace(plant, energy=_energy(mdl, plant))
     laws = []
     for port, dmp in zip(mdl.dampers, chosen, strict=True):
         char = {key: without_null_edges(law.scaled(c0, wref * hb))
