@@ -713,3 +713,13 @@ def test_a_model_without_dampers_stops_by_its_lyapunov_form():
     for q, unit in (("acceleration", sdof.wn**2 * hb), ("displacement", hb),
                     ("relative_displacement", hb), ("relative_velocity", sdof.wn * hb)):
         assert res.peaks[q] == pytest.approx(float(want[q].peak) * unit, rel=1e-11), q
+
+
+def test_chattering_is_found_on_its_own_damper():
+    # dry friction on the rear damper only: the rear is held on its breakpoint once the
+    # friction force exceeds what moves it; the message names the rear damper
+    friction = hybrid.PiecewiseLinearDamper((0.0,), (2000.0, 2000.0), friction=400.0)
+    with pytest.raises(hybrid.ChatteringError, match="'rear'"):
+        hybrid.bump_response(bar_model(), {"front": hybrid.JounceRebound(3000.0, 0.3),
+                                           "rear": friction},
+                             VersedSineBump(0.05, 0.45), 3.0)

@@ -614,7 +614,7 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
                                                              strict=True)]
     segments: list[SegmentRecord] = []
     switches: list[tuple[float, float, int]] = []
-    tiny_run = 0
+    tiny_run = np.zeros(max(npt, 1), int)
 
     def label(reg: tuple[int, ...]) -> int | tuple[int, ...]:
         return reg[0] if npt == 1 else reg
@@ -703,8 +703,12 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
         region = new
         start_edges = [edge if q == port else _edge_at(law, float(vel[q]))
                        for q, law in enumerate(run.phase_laws[pi])]
-        tiny_run = tiny_run + 1 if local <= 1e-9 * max(theta, 1.0) else 0
-        if tiny_run > 50:
+        # chattering, damper by damper: its switches pile up in segments of no length
+        if local <= 1e-9 * max(theta, 1.0):
+            tiny_run[port] += 1
+        else:
+            tiny_run[:] = 0
+        if tiny_run[port] > 50:
             raise ChatteringError(
                 f"switches accumulate near theta = {theta:.12g} (more than 50 within "
                 f"{1e-9 * max(theta, 1.0):.3g}): the damper"
