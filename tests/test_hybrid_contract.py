@@ -585,6 +585,11 @@ def test_trapezoid_two_wheels_match_the_reference(spec, length, top, speed):
     want = [t for t, _ in switches if 1e-9 < t <= res.run_end - 1e-9]
     got = res.switch_times[:len(want)]
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-8)
+    tt = np.linspace(0.0, min(res.run_end, t_stop), 201)
+    got_h = res.evaluate(tt)
+    ref_h = history(pieces, outputs, tt, names)
+    for q in names:
+        assert np.max(np.abs(got_h[q] - ref_h[q])) <= 1e-8 * ref[q][0], q
 
 
 def test_trapezoid_sdof_with_its_velocity_input():
