@@ -211,10 +211,17 @@ class HybridResponse:
         data = self.evaluate(time)
         return pd.DataFrame({"time": np.asarray(time, float), **data})
 
-    def plot(self, outputs: Sequence[str] = ("acceleration",), time: np.ndarray | None = None,
+    def plot(self, outputs: Sequence[str] | None = None, time: np.ndarray | None = None,
              ax: Axes | None = None, **kwargs: Any) -> Axes:
-        """Plot outputs against time, switch times marked. Returns the axes."""
+        """Plot outputs against time, switch times marked. Returns the axes.
+
+        ``outputs`` defaults to ``acceleration`` when the result has it, else its first
+        output.
+        """
         import matplotlib.pyplot as plt
+
+        if outputs is None:
+            outputs = ("acceleration",) if "acceleration" in self.outputs else self.outputs[:1]
 
         if ax is None:
             _, ax = plt.subplots()
