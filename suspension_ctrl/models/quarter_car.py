@@ -247,10 +247,12 @@ class QuarterCar:
         positive) and ``body_displacement`` ``xs`` [m]; one damper port,
         ``suspension``, across ``xs - xu`` (its tension ``f = cs (xs' - xu')`` pulls the
         body down and the wheel up). Its ``energy`` is that of the springs and the
-        masses once the road is flat, ``(ks (xs - xu)^2 + kt xu^2 + ms xs'^2 + mu xu'^2) / 2``.
+        masses once the road is flat, ``(ks (xs - xu)^2 + kt xu^2 + ms xs'^2 +
+        mu xu'^2) / 2``.
         """
         a, b, c, d = self.matrices()
         ms, mu = self.sprung_mass, self.unsprung_mass
+        ks, kt = self.suspension_stiffness, self.tyre_stiffness
         bf = np.array([0.0, -1.0 / ms, 0.0, 1.0 / mu])
         rows = [QC_OUTPUTS.index(o) for o in ("xs_ddot", "xu_ddot", "suspension_travel",
                                               "tyre_force", "xs")]
@@ -269,13 +271,8 @@ class QuarterCar:
                                  "suspension_stiffness": self.suspension_stiffness,
                                  "suspension_damping": self.suspension_damping,
                                  "tyre_stiffness": self.tyre_stiffness},
-                     energy=self._energy())
-
-    def _energy(self) -> np.ndarray:
-        """``P`` of the stored energy ``x^T P x / 2`` over ``QC_STATES`` (road flat)."""
-        ks, kt = self.suspension_stiffness, self.tyre_stiffness
-        return np.array([[ks, 0.0, -ks, 0.0], [0.0, self.sprung_mass, 0.0, 0.0],
-                         [-ks, 0.0, ks + kt, 0.0], [0.0, 0.0, 0.0, self.unsprung_mass]])
+                     energy=np.array([[ks, 0.0, -ks, 0.0], [0.0, ms, 0.0, 0.0],
+                                      [-ks, 0.0, ks + kt, 0.0], [0.0, 0.0, 0.0, mu]]))
 
     def statespace(self) -> control.StateSpace:
         """``control.StateSpace`` (SI) with named states, input ``y`` and outputs.
