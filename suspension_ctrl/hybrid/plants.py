@@ -52,6 +52,10 @@ class Plant:
         applied to every damper coefficient).
     attrs : dict
         Model parameters (for labels).
+    travel : tuple of ndarray, optional
+        ``(gz, hz)``, shapes ``(n,)`` and ``(3,)``: the relative displacement across the
+        damper ``gz x + hz u`` (for force laws of it); by default the SDOF's ``z`` or
+        the quarter car's ``xs - xu``.
     """
 
     name: str
@@ -67,6 +71,7 @@ class Plant:
     energy: np.ndarray
     critical: float
     attrs: dict
+    travel: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def n(self) -> int:
@@ -150,3 +155,342 @@ def quarter_car_plant(mass_ratio: float = 0.1, stiffness_ratio: float = 10.0) ->
     return Plant("quarter-car", a, bu, e, np.array([0.0, 1.0, 0.0, -1.0]), np.zeros(3),
                  (*QC_OUTPUTS, "damper_force"), cx, du, cf, energy, float(cc),
                  {"mass_ratio": mr, "stiffness_ratio": kr})
+
+
+#: Order of the time derivative each road signal carries.
+SIGNAL_ORDER = {"displacement": 0, "velocity": 1, "acceleration": 2}
+
+
+@dataclass(frozen=True, eq=False)
+class HybridPlant:
+    """A linear plant with any number of damper slots and road inputs (normalised).
+
+    The form every exact run uses (:class:`Plant` is the one-slot case)::
+
+        x' = A x + Bu u + Bf f,      v = G x + H u,      q = C x + D u + Cf f
+
+    with the road inputs ``u`` (each the displacement, velocity or acceleration of the
+    versed sine under one wheel, delayed by that wheel's ``delays``) and one tension
+    force ``f_p(v_p)`` per slot, ``v_p`` being that slot's relative velocity. Time is
+    ``theta = wn t`` with the plant's reference frequency ``wn``; the bump's height
+    is 1.
+
+    Attributes
+    ----------
+    name : str
+        A label.
+    a, bu, bf : ndarray
+        ``(n, n)``, ``(n, k)``, ``(n, P)``: dynamics without the dampers, road columns
+        and force columns.
+    g, h : ndarray
+        ``(P, n)`` and ``(P, k)``: each slot's relative velocity.
+    c, d, cf : ndarray
+        ``(p, n)``, ``(p, k)``, ``(p, P)``: outputs.
+    outputs : tuple of str
+        Output names.
+    signals : tuple of (int, int)
+        For each road input, ``(wheel, order)``: the wheel it is under and the order of
+        the derivative of the road height it carries (0, 1, 2).
+    delays : tuple of float
+        When each wheel reaches the bump [theta].
+    ports : tuple of str
+        Name of each damper slot.
+    port_wheels : tuple of int
+        The wheel whose passage switches each slot's damper switched at the bump.
+    energy : ndarray or None
+        ``P`` of the stored energy ``x^T P x / 2`` once every wheel is past the bump
+        (non-increasing for dissipative damper forces); ``None`` when not known.
+    """
+
+    name: str
+    a: np.ndarray
+    bu: np.ndarray
+    bf: np.ndarray
+    g: np.ndarray
+    h: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    cf: np.ndarray
+    outputs: tuple[str, ...]
+    signals: tuple[tuple[int, int], ...]
+    delays: tuple[float, ...] = (0.0,)
+    ports: tuple[str, ...] = ("damper",)
+    port_wheels: tuple[int, ...] = (0,)
+    energy: np.ndarray | None = None
+
+    @property
+    def n(self) -> int:
+        """Number of states."""
+        return self.a.shape[0]
+
+    @property
+    def n_ports(self) -> int:
+        """Number of damper slots."""
+        return self.bf.shape[1]
+
+    def output_index(self, name: str) -> int:
+        """Row of output ``name``."""
+        return self.outputs.index(name)
+
+    def key(self) -> int:
+        """A hash of the matrices (for caching modes between runs)."""
+        return hash((self.name, self.signals, self.delays, self.port_wheels,
+                     *(np.asarray(m).tobytes() for m in (
+                         self.a, self.bu, self.bf, self.g, self.h, self.c, self.d, self.cf))))
+
+
+def general_plant(plant: Plant) -> HybridPlant:
+    """The one-slot :class:`Plant` as a :class:`HybridPlant` (one wheel, inputs ``y, y',
+    y''``, force ``-e f``)."""
+    return HybridPlant(
+        plant.name, plant.a, plant.bu, -plant.e[:, None], plant.g[None, :],
+        plant.h[None, :], plant.c, plant.d, plant.cf[:, None], plant.outputs,
+        ((0, 0), (0, 1), (0, 2)), (0.0,), ("damper",), (0,), plant.energy)
+
+
+@dataclass(frozen=True, eq=False)
+class ContractPlant:
+    """A :class:`~suspension_ctrl.models.contract.Model` as a normalised
+    :class:`HybridPlant`, with the units to go back to SI.
+
+    Time is ``theta = frequency t``, displacements are over the bump's height ``hb``
+    (every output row but the dampers' forces gives ``q / hb``), relative velocities
+    over ``frequency hb``, damper forces over ``coefficient frequency hb`` and damper
+    coefficients over ``coefficient`` [N s/m].
+
+    Attributes
+    ----------
+    plant : HybridPlant
+        The normalised plant (delays of the wheels not set: see :meth:`at_speed`).
+    frequency : float
+        The reference frequency [rad/s].
+    coefficient : float
+        The unit of damper coefficients [N s/m].
+    force_outputs : tuple of str
+        The outputs that are damper forces (scaled by ``coefficient frequency hb``).
+    wheel_positions : tuple of float
+        Distance of each wheel behind the first [m].
+    balance : ndarray
+        The diagonal ``T`` of the balanced states, ``x / hb = T x~``.
+    """
+
+    plant: HybridPlant
+    frequency: float
+    coefficient: float
+    force_outputs: tuple[str, ...]
+    wheel_positions: tuple[float, ...]
+    balance: np.ndarray
+
+    def at_speed(self, speed: float) -> HybridPlant:
+        """The plant with each wheel's delay ``frequency * position / speed``."""
+        import dataclasses
+
+        delays = tuple(self.frequency * x / speed for x in self.wheel_positions)
+        return dataclasses.replace(self.plant, delays=delays)
+
+    def scales(self, height: float) -> dict[str, float]:
+        """Factor from normalised to SI of every output, for a bump ``height`` [m]."""
+        force = self.coefficient * self.frequency * height
+        return {k: force if k in self.force_outputs else height for k in self.plant.outputs}
+
+
+def contract_plant(model, energy: np.ndarray | None = None,
+                   extra: tuple = ()) -> ContractPlant:
+    """The normalised hybrid plant of a model contract.
+
+    The bare matrices come from ``model.without_dampers()`` (every damper's force is an
+    input), each damper port gives a force column and its relative velocity row
+    ``z'``. The state is balanced (exact powers of two, :func:`scipy.linalg.matrix_balance`)
+    so that displacements and velocities have like sizes.
+
+    Parameters
+    ----------
+    model : Model
+        The contract (:class:`suspension_ctrl.models.contract.Model`).
+    energy : ndarray, optional
+        ``P`` of its stored energy over its own states (SI), or ``None``.
+    extra : tuple of (name, c_row, d_row, force_row)
+        More output rows in SI over the states, road inputs and damper forces; a row
+        whose ``c_row`` and ``d_row`` are ``None`` is the damper force ``force_row``
+        selects.
+
+    Raises
+    ------
+    ParameterError
+        If a damper's relative velocity depends on a damper force (no well-posed law).
+    """
+    from scipy.linalg import matrix_balance
+
+    from suspension_ctrl.errors import ParameterError
+
+    a, b, c, d = model.without_dampers()
+    k = model.n_road_inputs
+    ports = model.dampers
+    cols = [p.force for p in ports]
+    wref = model.reference_frequency
+    if wref is None:
+        lam = np.abs(np.linalg.eigvals(model.a))
+        lam = lam[lam > 1e-12 * max(float(lam.max(initial=0.0)), 1e-300)]
+        wref = float(lam.min()) if lam.size else 1.0
+    su = np.array([wref if r.signal == "velocity" else 1.0 for r in model.inputs])
+    g = np.array([p.c[1] for p in ports]).reshape(len(ports), model.n_states)
+    h = np.array([p.d[1][:k] for p in ports]).reshape(len(ports), k)
+    hf = np.array([p.d[1][cols] for p in ports]).reshape(len(ports), len(ports))
+    bf = b[:, cols]
+    if hf.size and np.max(np.abs(hf)) > 0:
+        raise ParameterError(
+            "`model`: a damper's relative velocity depends directly on a damper force; "
+            "its law would be an algebraic loop")
+    coupling = np.abs(np.einsum("pn,np->p", g, bf)) if ports else np.zeros(0)
+    top = float(coupling.max(initial=0.0))
+    c0 = wref / top if top > 0 else 1.0
+    _, (scale, _) = matrix_balance(a / wref, permute=False, separate=True)
+    t = np.asarray(scale, float)
+    tinv = 1.0 / t
+    names = list(model.outputs)
+    crow = [c]
+    drow = [d[:, :k]]
+    frow = [d[:, cols]]
+    forces = []
+    for name, cr, dr, fr in extra:
+        names.append(name)
+        fr = np.zeros(len(ports)) if fr is None else np.asarray(fr, float)
+        if cr is None and dr is None:
+            forces.append(name)
+            crow.append(np.zeros((1, model.n_states)))
+            drow.append(np.zeros((1, k)))
+            frow.append(fr[None, :] / (wref * c0))  # f / (c0 wref hb) is f~ itself
+            continue
+        crow.append(np.asarray(cr, float)[None, :])
+        drow.append(np.zeros((1, k)) if dr is None else np.asarray(dr, float)[None, :])
+        frow.append(fr[None, :])
+    cc = np.vstack(crow)
+    dd = np.vstack(drow)
+    ff = np.vstack(frow)
+    p_energy = None if energy is None else t[:, None] * np.asarray(energy, float) * t[None, :]
+    signals = tuple((r.wheel, 1 if r.signal == "velocity" else 0) for r in model.inputs)
+    plant = HybridPlant(
+        model.name, tinv[:, None] * a * t[None, :] / wref, tinv[:, None] * b[:, :k] * su / wref,
+        tinv[:, None] * bf * c0, g * t[None, :] / wref, h * su[None, :] / wref,
+        cc * t[None, :], dd * su[None, :], ff * wref * c0, tuple(names), signals,
+        (0.0,) * model.n_wheels, tuple(p.name for p in ports),
+        tuple(p.wheel for p in ports), p_energy)
+    return ContractPlant(plant, float(wref), float(c0), tuple(forces),
+                         tuple(model.wheel_positions), t)
+
+
+def check_energy(plant: HybridPlant, tol: float = 1e-8) -> None:
+    """Raise unless ``plant.energy`` can only fall with dissipative damper forces.
+
+    With the road at rest, ``d/dt (x^T P x / 2) = x^T P A x + sum_p x^T P bf_p f_p``:
+    ``P A + A^T P`` must be negative semi-definite and each ``P bf_p`` a negative
+    multiple of the damper's velocity row ``g_p`` (so its term is ``-mu_p v_p f_p``).
+    """
+    from suspension_ctrl.errors import ParameterError
+
+    p = plant.energy
+    lyap = p @ plant.a
+    lyap = lyap + lyap.T
+    size = np.linalg.norm(p, 2) * max(np.linalg.norm(plant.a, 2), 1e-300)
+    top = float(np.max(np.linalg.eigvalsh(0.5 * (lyap + lyap.T)), initial=-np.inf))
+    if top > tol * size:
+        raise ParameterError(
+            "`energy`: the stored energy x^T P x / 2 can grow without the dampers "
+            f"(P A + A^T P has the eigenvalue {top / size:.3g} relative to |P| |A|); it "
+            "does not bound the motion after the bump")
+    for j, name in enumerate(plant.ports):
+        col = p @ plant.bf[:, j]
+        row = plant.g[j]
+        mu = -float(col @ row) / max(float(row @ row), 1e-300)
+        resid = np.linalg.norm(col + mu * row)
+        if not mu > 0 or resid > tol * max(np.linalg.norm(col), 1e-300):
+            raise ParameterError(
+                f"`energy`: damper {name!r} does not dissipate the stored energy (P bf is "
+                "not a negative multiple of its velocity row)")
+
+
+def lossless_energy(plant: HybridPlant) -> np.ndarray | None:
+    """An energy matrix for a plant whose bare dynamics conserve a quadratic form.
+
+    Solves ``P A + A^T P = 0`` with ``P bf_p = -mu_p g_p^T`` for symmetric ``P`` and the
+    ``mu_p`` (a linear system). Its solutions are a linear space: one line for springs
+    and masses coupled into one body (their energy, up to a factor); for uncoupled
+    parts (two quarter cars side by side) each part's energy can take its own factor,
+    and a combination with ``P`` positive definite and every ``mu_p > 0`` is searched
+    for. Returns ``P`` (norm 1), or ``None`` when there is none (the bare dynamics
+    dissipate or gain energy of their own, or a damper does not act through it).
+    """
+    n = plant.n
+    nport = plant.n_ports
+    iu = np.triu_indices(n)
+    nsym = iu[0].size
+    cols = []
+    for i in range(nsym):
+        e = np.zeros((n, n))
+        e[iu[0][i], iu[1][i]] = e[iu[1][i], iu[0][i]] = 1.0
+        lyap = e @ plant.a + plant.a.T @ e
+        cols.append(np.concatenate([lyap[iu], *(e @ plant.bf[:, j] for j in range(nport))]))
+    for j in range(nport):
+        cols.append(np.concatenate([np.zeros(nsym), *(
+            plant.g[q] if q == j else np.zeros(n) for q in range(nport))]))
+    mat = np.array(cols).T
+    _, sv, vt = np.linalg.svd(mat)
+    rank = int(np.sum(sv > 1e-10 * max(float(sv[0]), 1e-300)))
+    null = vt[rank:]
+    if null.shape[0] == 0 or null.shape[0] > 12:
+        return None
+
+    def unpack(sol: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        p = np.zeros((n, n))
+        p[iu] = sol[:nsym]
+        return p + np.triu(p, 1).T, sol[nsym:]
+
+    def score(sol: np.ndarray) -> float:
+        p, mu = unpack(sol)
+        size = max(float(np.linalg.norm(p, 2)), 1e-300)
+        lam = float(np.linalg.eigvalsh(p)[0]) / size
+        return min(lam, float(mu.min(initial=np.inf)) / max(float(np.abs(mu).max(
+            initial=0.0)), 1e-300)) if mu.size else lam
+
+    rng = np.random.default_rng(0)
+    trials = [null[0], -null[0]]
+    if null.shape[0] > 1:  # combinations: each part of the plant its own factor
+        trials += [sgn * v for v in null for sgn in (1.0, -1.0)]
+        trials += [c @ null for c in rng.standard_normal((400, null.shape[0]))]
+    best = max(trials, key=score)
+    if not score(best) > 1e-9:
+        return None
+    p, _ = unpack(best)
+    return p / np.linalg.norm(p, 2)
+
+
+def one_damper_plant(cp: ContractPlant, model) -> Plant:
+    """The :class:`Plant` of a contract with one wheel and one damper (for force laws).
+
+    Raises
+    ------
+    ParameterError
+        If the model has several wheels or dampers.
+    """
+    from suspension_ctrl.errors import ParameterError
+
+    hp = cp.plant
+    if hp.n_ports != 1 or any(wheel != 0 for wheel, _ in hp.signals):
+        raise ParameterError(
+            "`dampers`: a ForceLaw is integrated numerically for a model with one wheel and "
+            f"one damper only; {model.name!r} has {model.n_wheels} wheel(s) and "
+            f"{hp.n_ports} damper(s)")
+    n = hp.n
+    bu = np.zeros((n, 3))
+    du = np.zeros((hp.c.shape[0], 3))
+    h = np.zeros(3)
+    hz = np.zeros(3)
+    port = model.dampers[0]
+    for j, (_, order) in enumerate(hp.signals):  # (y, y') into the columns (y, y', y'')
+        bu[:, order] += hp.bu[:, j]
+        du[:, order] += hp.d[:, j]
+        h[order] += hp.h[0, j]
+        hz[order] += port.d[0][j] * (cp.frequency if order == 1 else 1.0)
+    gz = port.c[0] * cp.balance
+    return Plant(hp.name, hp.a, bu, -hp.bf[:, 0], hp.g[0], h, hp.outputs, hp.c, du,
+                 hp.cf[:, 0], hp.energy, 1.0, {}, (gz, hz))
