@@ -211,3 +211,39 @@ def test_bad_peaks_options(capsys, tmp_path, args, needle):
     args = [str(path) if a == "MODEL" else a for a in args]
     code, out, err = run(capsys, "peaks", *args, "--speed", "3")
     assert code == 2 and out == "" and needle in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("form", [
+    {"jounce-rebound": {"rebound": 1500.0, "alpha": 1.0}},
+    {"switched": {"after": 1500.0, "alpha": 1.0}},
+    {"piecewise-linear": {"breakpoints": [-0.1, 0.2], "coefficients": [1500.0] * 3}},
+], ids=["jounce-rebound", "switched", "piecewise-linear"])
+def test_a_damper_form_that_is_linear_gives_the_linear_rows(capsys, tmp_path, form):
+    """The hybrid layer (a damper form) against the linear engines (a coefficient): two
+    different exact solutions of the same half car."""
+    axle = {"unsprung_mass": 40.0, "suspension_stiffness": 2.0e4,
+            "suspension_damping": 1500.0, "tyre_stiffness": 2.0e5}
+    half = {"type": "half-car", "sprung_mass": 1200.0, "pitch_inertia": 1800.0,
+            "front": {"distance": 1.1, **axle}, "rear": {"distance": 1.5, **axle}}
+    hyb = json.loads(json.dumps(half))
+    hyb["front"]["suspension_damping"] = form
+    hyb["rear"]["suspension_damping"] = form
+    for bump in ("versed-sine:0.45:0.06", "trapezoid:0.45:0.06"):
+        lin = peaks(capsys, write(tmp_path, half, "lin.json"), bump, "2,6")
+        got = peaks(capsys, write(tmp_path, hyb, "hyb.json"), bump, "2,6")
+        for a, b in zip(lin, got, strict=True):
+            assert set(a) == set(b)
+            for key in a:
+                if key.startswith("peak_time_"):
+                    assert b[key] == pytest.approx(a[key], abs=1e-7), key
+                else:
+                    assert b[key] == pytest.approx(a[key], rel=1e-8), key
+
+
+def test_a_bistate_damper_changes_the_rows(capsys, tmp_path):
+    base = {**QC, "suspension_damping": {"jounce-rebound": {"rebound": 1500.0,
+                                                             "alpha": 0.3}}}
+    soft = peaks(capsys, write(tmp_path, base), "versed-sine:0.45:0.06", "3")[0]
+    lin = peaks(capsys, write(tmp_path, QC, "lin.json"), "versed-sine:0.45:0.06", "3")[0]
+    # less damping in jounce (the wheel pushed up into the body): a smaller body peak
+    assert soft["peak_body_acceleration"] < lin["peak_body_acceleration"]
