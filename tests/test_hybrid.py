@@ -591,9 +591,12 @@ def test_bump_response_physical_thesis_damper():
     rhs, vel, outputs = si_sdof_model(mass, stiffness, height, omega)
     pieces, switches = hybrid_ivp(rhs, vel, {"during": law, "after": law}, tp, tp + 6 * tn, 2)
     ref = ref_peaks(pieces, outputs, SDOF_NAMES)
-    for q in SDOF_NAMES:
-        assert res.peaks[q] == pytest.approx(ref[q], rel=1e-7), q
-    assert res.peaks["damper_force"] > 100.0  # newtons
+    # the SDOF's outputs (no absolute velocity) and the damper's force
+    names = {q: q for q in SDOF_NAMES if q not in ("velocity", "damper_force")}
+    names["damper_force"] = "suspension_damper_force"
+    for q, got in names.items():
+        assert res.peaks[got] == pytest.approx(ref[q], rel=1e-7), q
+    assert res.peaks["suspension_damper_force"] > 100.0  # newtons
     stop = min(tp + 6 * tn, res.segments[-1].end / math.sqrt(stiffness / mass))
     got, ref_sw = res.switch_times, switches[switches <= stop]
     got = got[got <= stop + 1e-9]

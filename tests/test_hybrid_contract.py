@@ -332,8 +332,16 @@ def _normalised(system, damper, bump, speed):
 
     res = hybrid.simulate(plant, Scaled(), bump.frequency(speed) / wn)
     tp = bump.duration(speed)
-    return ({q: res.peaks[q] * scale[q] * hb for q in scale},
-            {q: res.peak_times[q] * tp for q in scale}, res.switch_times * tp)
+    # the plant's names and the contract's
+    names = {"relative_displacement": "relative_displacement",
+             "relative_velocity": "relative_velocity", "acceleration": "acceleration",
+             "displacement": "displacement", "xs_ddot": "body_acceleration",
+             "xu_ddot": "wheel_acceleration", "suspension_travel": "suspension_travel",
+             "tyre_force": "tyre_force", "xs": "body_displacement",
+             "damper_force": "suspension_damper_force"}
+    keep = [q for q in scale if q in names]
+    return ({names[q]: res.peaks[q] * scale[q] * hb for q in keep},
+            {names[q]: res.peak_times[q] * tp for q in keep}, res.switch_times * tp)
 
 
 SINGLE = [
@@ -357,21 +365,15 @@ def test_contract_path_matches_the_normalised_path(system, damper, speed):
             assert res.peaks[q] == pytest.approx(val, rel=1e-11), q
             assert res.peak_times[q] == pytest.approx(times[q], rel=1e-9, abs=1e-12), q
         np.testing.assert_allclose(res.switch_times, switches, rtol=1e-10, atol=1e-13)
-        # and the model's own outputs, in SI, equal the former names they duplicate
-        model = system.model()
-        assert set(model.outputs) <= set(res.outputs)
-        assert "suspension_damper_force" in res.outputs
-        assert res.peaks["suspension_damper_force"] == res.peaks["damper_force"]
-    if isinstance(system, QuarterCar):
-        assert res.peaks["body_acceleration"] == pytest.approx(peaks["xs_ddot"], rel=1e-11)
-        assert res.peaks["tyre_force"] == pytest.approx(peaks["tyre_force"], rel=1e-11)
+        # the model's own outputs, in SI, and the damper's force
+        assert res.outputs == (*system.model().outputs, "suspension_damper_force")
 
 
 @pytest.mark.parametrize(("system", "stiffer", "names"), [
     (SDOF.from_physical(300.0, 2e4, 0.0), SDOF.from_physical(300.0, 2.5e4, 0.0),
      ("acceleration", "displacement", "relative_displacement")),
     (QuarterCar(300.0, 30.0, 2.0e4, 0.0, 2.0e5), QuarterCar(300.0, 30.0, 2.5e4, 0.0, 2.0e5),
-     ("xs_ddot", "tyre_force", "suspension_travel")),
+     ("body_acceleration", "tyre_force", "suspension_travel")),
 ])
 def test_force_law_of_travel_and_rate(system, stiffer, names):
     # a force law 2000 v + 5000 d across the damper is a linear damper beside a spring
@@ -692,7 +694,7 @@ def test_uncoupled_wheels_are_two_delayed_quarter_cars():
             assert both.peak_times[f"{side}_{q}"] == pytest.approx(
                 alone.peak_times[q] + delay, abs=1e-10), q
         assert both.peaks[f"{side}_damper_force"] == pytest.approx(
-            alone.peaks["damper_force"], rel=1e-11)
+            alone.peaks["suspension_damper_force"], rel=1e-11)
     front_switches = both.switch_times[np.array(both.switch_ports) == "front"]
     alone = hybrid.bump_response(front, dampers["front"], bump, speed)
     n = min(front_switches.size, alone.switch_times.size)

@@ -62,70 +62,18 @@ if TYPE_CHECKING:
 DAMPER_KINDS = ("linear", "jounce-rebound", "switched")
 
 
-#: Output names of the former SDOF and quarter-car results, by the contract's
-#: ``parameters["type"]``: each is a model output (``"output"``), a state
-#: (``"state"``), a state less the first road input (``"state-road"``) or a damper's
-#: force (``"force"``).
-_FORMER_OUTPUTS = {
-    "sdof": (("relative_displacement", "output", "relative_displacement"),
-             ("relative_velocity", "output", "relative_velocity"),
-             ("acceleration", "output", "acceleration"),
-             ("displacement", "output", "displacement"),
-             ("velocity", "state", "x_dot"),
-             ("damper_force", "force", "suspension")),
-    "quarter-car": (("xs", "state", "xs"), ("xs_dot", "state", "xs_dot"),
-                    ("xs_ddot", "output", "body_acceleration"), ("xu", "state", "xu"),
-                    ("xu_dot", "state", "xu_dot"), ("xu_ddot", "output", "wheel_acceleration"),
-                    ("suspension_travel", "output", "suspension_travel"),
-                    ("tyre_deflection", "state-road", "xu"),
-                    ("tyre_force", "output", "tyre_force"),
-                    ("damper_force", "force", "suspension")),
-}
-
-
 def _output_rows(model: Model) -> tuple[tuple[str, ...], tuple]:
     """Names of a contract run's outputs and the rows to add to the model's.
 
-    The model's outputs, then each damper's force ``<port>_damper_force`` [N]; a model
-    of the SDOF's or the quarter car's type also has the names their results had.
+    The model's outputs, then each damper's force ``<port>_damper_force`` [N].
     """
-    n, k = model.n_states, model.n_road_inputs
     ports = [p.name for p in model.dampers]
     extra: list[tuple] = []
-
-    def force(port: str) -> np.ndarray:
+    for i, port in enumerate(ports):
         row = np.zeros(len(ports))
-        row[ports.index(port)] = 1.0
-        return row
-
-    for port in ports:
-        extra.append((f"{port}_damper_force", None, None, force(port)))
-    first: list[str] = []
-    former = _FORMER_OUTPUTS.get(str(model.parameters.get("type", "")), ())
-    usable = all(
-        (kind == "output" and ref in model.outputs) or (kind == "force" and ref in ports)
-        or (kind in ("state", "state-road") and ref in model.states)
-        for _, kind, ref in former)
-    for name, kind, ref in former if usable else ():
-        first.append(name)
-        if kind == "output" and name == ref:
-            continue
-        if kind == "output":
-            j = model.outputs.index(ref)
-            a, b, c, d = model.without_dampers()
-            extra.append((name, c[j], d[j, :k], d[j, [p.force for p in model.dampers]]))
-        elif kind == "force":
-            extra.append((name, None, None, force(ref)))
-        else:
-            row = np.zeros(n)
-            row[model.states.index(ref)] = 1.0
-            road = np.zeros(k)
-            if kind == "state-road":
-                road[0] = -1.0
-            extra.append((name, row, road, None))
-    names = [*model.outputs, *(e[0] for e in extra)]
-    order = first + [q for q in names if q not in first]
-    return tuple(order), tuple(extra)
+        row[i] = 1.0
+        extra.append((f"{port}_damper_force", None, None, row))
+    return (*model.outputs, *(e[0] for e in extra)), tuple(extra)
 
 
 def _port_dampers(model: Model, dampers: object) -> list[Damper]:
@@ -217,10 +165,8 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper],
     HybridResponse
         Times in seconds from the first wheel reaching the bump; every output of the
         model in its own units, and each damper's tension force ``<port>_damper_force``
-        [N], with exact peaks and peak times (``peaks``, ``peak_times``). The SDOF's
-        and the quarter car's results also carry the names they always had
-        (``acceleration``, ``velocity``, ``damper_force``; ``xs_ddot``,
-        ``tyre_deflection``...). Switch residuals in m/s, ``switch_ports`` naming the
+        [N], with exact peaks and peak times (``peaks``, ``peak_times``). Switch
+        residuals in m/s, ``switch_ports`` naming the
         damper of each switch, ``phase_times`` each wheel's bump start and end. For a
         :class:`~suspension_ctrl.hybrid.dampers.ForceLaw` (a model with one wheel and
         one damper only; it has no exact solution), a

@@ -102,7 +102,7 @@ def section_damper(rep: Report) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), layout="constrained")
     summary = []
     for ax, system, out, title in ((axes[0], sdof, "acceleration", "SDOF, 300 kg, 20 kN/m"),
-                                   (axes[1], car, "xs_ddot",
+                                   (axes[1], car, "body_acceleration",
                                     "quarter car, 300 + 30 kg, 20 + 200 kN/m")):
         fitted = [hybrid.bump_response(system, fit.damper, bump, s).peaks[out]
                   for s in speeds]
