@@ -98,7 +98,8 @@ class SegmentedSolution:
         if self.modal:
             self.vec, self.vinv = vec, np.linalg.inv(vec)
             self.cv = c @ vec
-        pieces = [road.pieces(float(s)) for s in speeds]
+        many = getattr(road, "pieces_at", None)
+        pieces = many(speeds) if callable(many) else [road.pieces(float(s)) for s in speeds]
         start = np.stack([p.start for p in pieces])  # (P, K)
         pa = np.stack([p.a for p in pieces])
         pb = np.stack([p.b for p in pieces])
@@ -416,32 +417,43 @@ class SegmentedSolution:
                 curv = self._bounds(p[rows], g[rows], js, lo[rows], 2)  # (R, J)
                 step = ((hi - lo)[rows] / size)[:, None]
                 slack = 0.125 * curv * step**2  # |q - chord| <= K h^2 / 8
-                top = np.maximum(val[:, :-1], val[:, 1:]) + slack[:, None, :]
-                bottom = np.minimum(val[:, :-1], val[:, 1:]) - slack[:, None, :]
                 bar_max = best[phase + "max"][p[rows]][:, None, :]
                 bar_min = best[phase + "min"][p[rows]][:, None, :]
-                sc = der[:, :-1] * der[:, 1:] < 0
-                rising = der[:, :-1] > 0
-                want = sc & np.where(rising, top >= bar_max, bottom <= bar_min)
-                r, k, jj = np.nonzero(want)
-                br.append((rows[r], jj, s[r, k], s[r, k + 1], der[r, k, jj], der[r, k + 1, jj]))
+                # only intervals whose values could reach the best so far are looked at
+                could = (np.maximum(val[:, :-1], val[:, 1:]) + slack[:, None, :] >= bar_max) | (
+                    np.minimum(val[:, :-1], val[:, 1:]) - slack[:, None, :] <= bar_min)
+                r, k, jj = np.nonzero(could)
+                d_a, d_b = der[r, k, jj], der[r, k + 1, jj]
+                v_a, v_b = val[r, k, jj], val[r, k + 1, jj]
+                sl_r = slack[r, jj]
+                sc = d_a * d_b < 0
+                want = sc & np.where(d_a > 0, np.maximum(v_a, v_b) + sl_r >= bar_max[r, 0, jj],
+                                     np.minimum(v_a, v_b) - sl_r <= bar_min[r, 0, jj])
+                br.append((rows[r[want]], jj[want], s[r[want], k[want]],
+                           s[r[want], k[want] + 1], d_a[want], d_b[want]))
                 # a sample that is a discrete extremum with no sign change beside it: a
                 # pair of close roots inside one interval; Newton from the sample
-                inner = val[:, 1:-1]
-                lone = ~sc[:, :-1] & ~sc[:, 1:]
-                local = ((inner >= val[:, :-2]) & (inner >= val[:, 2:])) | (
-                    (inner <= val[:, :-2]) & (inner <= val[:, 2:]))
-                r2, k2, j2 = np.nonzero(lone & local & (np.abs(der[:, 1:-1]) > 0))
+                ends = np.concatenate([k, k + 1])
+                rr, jj2 = np.concatenate([r, r]), np.concatenate([jj, jj])
+                inner = (ends >= 1) & (ends <= size - 1)
+                key = np.unique((rr[inner] * (size + 1) + ends[inner]) * nj + jj2[inner])
+                j2 = key % nj
+                i2 = (key // nj) % (size + 1)
+                r2 = key // (nj * (size + 1))
+                dm, d0, dp = der[r2, i2 - 1, j2], der[r2, i2, j2], der[r2, i2 + 1, j2]
+                vm, v0, vp = val[r2, i2 - 1, j2], val[r2, i2, j2], val[r2, i2 + 1, j2]
+                lone = (dm * d0 >= 0) & (d0 * dp >= 0) & (d0 != 0) & (
+                    ((v0 >= vm) & (v0 >= vp)) | ((v0 <= vm) & (v0 <= vp)))
+                r2, i2, j2 = r2[lone], i2[lone], j2[lone]
                 if r2.size:
-                    sl = s[r2, k2 + 1]
-                    a_lo, a_hi = s[r2, k2], s[r2, k2 + 2]
+                    sl = s[r2, i2]
+                    a_lo, a_hi = s[r2, i2 - 1], s[r2, i2 + 1]
+                    ip, ig = p[rows][r2], g[rows][r2]
                     for _ in range(20):
-                        d1, d2 = self.values(p[rows][r2], g[rows][r2], sl, js, (1, 2))
-                        d1 = d1[np.arange(r2.size), j2]
-                        d2 = d2[np.arange(r2.size), j2]
+                        d1, d2 = self._item_values(ip, ig, js[j2], sl, (1, 2))
                         with np.errstate(divide="ignore", invalid="ignore"):
                             sl = np.clip(sl - np.where(d2 != 0, d1 / d2, 0.0), a_lo, a_hi)
-                    self._merge_items(phase, p[rows][r2], g[rows][r2], j2, sl, js)
+                    self._merge_items(phase, ip, ig, j2, sl, js)
         if not br:
             return
         rows, jj, blo, bhi, glo, ghi = (np.concatenate(x) for x in zip(*br, strict=True))

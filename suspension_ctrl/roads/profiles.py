@@ -97,11 +97,15 @@ class VersedSineBump:
     def pieces(self, speed: float) -> RoadPieces:
         """The bump under a wheel at ``speed`` [m/s]: ``h/2 - h/2 cos(w t)`` on
         ``[0, tp]``, then flat."""
-        speed = v.positive_scalar("speed", speed)
+        return self.pieces_at(np.array([v.positive_scalar("speed", speed)]))[0]
+
+    def pieces_at(self, speeds: np.ndarray) -> list[RoadPieces]:
+        """:meth:`pieces` at every speed of ``speeds`` [m/s] (1-D, each > 0)."""
+        speeds = np.atleast_1d(v.positive("speed", speeds)).astype(float)
         h2 = 0.5 * self.height
-        return RoadPieces(np.array([0.0, self.length / speed]), np.array([h2, 0.0]),
-                          np.zeros(2), np.array([-h2, 0.0], complex),
-                          float(self.frequency(speed)))
+        a, b, c = np.array([h2, 0.0]), np.zeros(2), np.array([-h2, 0.0], complex)
+        return [RoadPieces(np.array([0.0, self.length / s]), a, b, c,
+                           2.0 * math.pi * s / self.length) for s in speeds]
 
     def displacement(self, t: np.ndarray, speed: float) -> tuple[np.ndarray, ...]:
         """Base displacement and its first three time derivatives at times ``t`` [s].
@@ -146,9 +150,16 @@ class _PiecewiseLinearRoad:
     def pieces(self, speed: float) -> RoadPieces:
         """The profile under a wheel at ``speed`` [m/s]: linear between the knots, then
         flat at the last height."""
-        tk, yk = self.time_knots(speed)
-        slope = np.append(np.diff(yk) / np.diff(tk), 0.0)
-        return RoadPieces(tk, yk.astype(float), slope, np.zeros(tk.size, complex), 0.0)
+        return self.pieces_at(np.array([v.positive_scalar("speed", speed)]))[0]
+
+    def pieces_at(self, speeds: np.ndarray) -> list[RoadPieces]:
+        """:meth:`pieces` at every speed of ``speeds`` [m/s] (1-D, each > 0)."""
+        speeds = np.atleast_1d(v.positive("speed", speeds)).astype(float)
+        s, yk = self.knots()
+        yk = np.asarray(yk, float)
+        rise = np.append(np.diff(yk) / np.diff(s), 0.0)  # per metre
+        zero = np.zeros(s.size, complex)
+        return [RoadPieces(s / sp, yk, rise * sp, zero, 0.0) for sp in speeds]
 
     def displacement(self, t: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
         """Road height ``y`` [m] and its rate ``y'`` [m/s] under the wheel at times ``t`` [s].
