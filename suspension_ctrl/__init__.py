@@ -22,7 +22,8 @@ The package never imports SymPy or matplotlib at import time.
 """
 
 from suspension_ctrl.analysis.spectra import ShockSpectrum, peaks_vs_speed, shock_spectrum
-from suspension_ctrl.engine.closed_form import Peaks, normalised_peaks, normalised_response
+from suspension_ctrl.engine.closed_form import normalised_peaks, normalised_response
+from suspension_ctrl.engine.extremes import Extremes
 from suspension_ctrl.errors import ParameterError, SimulationError
 from suspension_ctrl.models.sdof import SDOF, sdof_statespace, sdof_transfer_function
 from suspension_ctrl.roads.profiles import VersedSineBump
@@ -31,8 +32,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "SDOF",
+    "Extremes",
     "ParameterError",
-    "Peaks",
     "ShockSpectrum",
     "SimulationError",
     "VersedSineBump",

@@ -38,7 +38,12 @@ def test_spectrum_json_contract_and_values(capsys):
             assert row[f"peak_{q}"] == pytest.approx(expected, rel=1e-8)
             assert row[f"peak_{q}"] == pytest.approx(
                 max(row[f"primary_{q}"], row[f"residual_{q}"]), rel=1e-15)
-            assert 0 <= row[f"primary_time_{q}"] <= 1 <= row[f"residual_time_{q}"]
+            assert 0 <= row[f"primary_time_{q}"] <= 1
+            if row["zeta"] == 0:
+                # undamped: the residual oscillation never decays, its extremes have no time
+                assert row[f"residual_time_{q}"] is None
+            else:
+                assert row[f"residual_time_{q}"] >= 1
     assert [(r["ratio"], r["zeta"]) for r in rows] == [(0.5, 0), (0.5, 0.3), (10, 0), (10, 0.3)]
 
 

@@ -15,6 +15,7 @@ Normalisation (as in the package): displacements over ``hb``, velocities over
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -26,6 +27,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
 from suspension_ctrl.engine.closed_form import normalised_peaks, normalised_response
+from suspension_ctrl.engine.extremes import Extremes
 from suspension_ctrl.errors import ParameterError
 
 TWO_PI = 2.0 * math.pi
@@ -148,6 +150,35 @@ class Reference:
     def residual(self, name: str) -> tuple[float, float]:
         return self._refined_max(name, 1.0, self.tau_stop, 1201)
 
+    def extreme(self, name: str, phase: str, sign: float) -> tuple[float, float]:
+        """Value and time of the largest (``sign = 1``) or smallest (``-1``) ``q`` in a
+        phase (``"primary"``: the bump; ``"residual"``: the simulated time after it), from
+        the dense sample with every sampled local extremum near the best refined by Brent.
+        """
+        if phase == "primary":
+            lo, hi, n = 0.0, 1.0, max(2001, int(400 / self.r) + 1)
+        else:
+            lo, hi, n = 1.0, self.tau_stop, 1201
+        tau = np.linspace(lo, hi, n)
+        q = sign * self.quantity(name, tau)
+        padded = np.concatenate([[-np.inf], q, [-np.inf]])
+        local = (padded[1:-1] >= padded[:-2]) & (padded[1:-1] >= padded[2:])
+        spread = q.max() - q.min()
+        best_v, best_t = -np.inf, lo
+        for i in np.flatnonzero(local & (q >= q.max() - 0.01 * spread)):
+            a, b = tau[max(i - 1, 0)], tau[min(i + 1, n - 1)]
+            res = minimize_scalar(
+                lambda t: -sign * self.quantity(name, t)[0],
+                bounds=(a, b),
+                method="bounded",
+                options={"xatol": 1e-14},
+            )
+            for t in (res.x, tau[i]):
+                value = sign * float(self.quantity(name, t)[0])
+                if value > best_v:
+                    best_v, best_t = value, float(t)
+        return sign * best_v, best_t
+
 
 @functools.cache
 def reference(r: float, zeta: float) -> Reference:
@@ -222,9 +253,13 @@ def test_peaks_match_refined_reference(r, zeta):
         assert abs(abs(float(p.primary)) - abs(prim)) <= 1e-8 * scale, name
         assert abs(abs(float(p.residual)) - abs(resid)) <= 1e-8 * scale, name
         assert 0.0 <= p.primary_time <= 1.0, name
+        assert abs(abs(ref.quantity(name, p.primary_time)[0]) - p.primary) <= 1e-8 * scale, name
+        if zeta == 0.0:
+            # undamped: the residual oscillation never decays, its extremes have no time
+            assert math.isnan(p.residual_time), name
+            continue
         assert p.residual_time >= 1.0, name
-        assert abs(ref.quantity(name, p.primary_time)[0] - p.primary) <= 1e-8 * scale, name
-        assert abs(ref.quantity(name, p.residual_time)[0] - p.residual) <= 1e-8 * scale, name
+        assert abs(abs(ref.quantity(name, p.residual_time)[0]) - p.residual) <= 1e-8 * scale, name
 
 
 @pytest.mark.parametrize(("r", "zeta"), PEAK_GRID)
@@ -252,7 +287,51 @@ def test_interior_primary_peak_is_stationary(r, zeta):
         assert abs(ref.signals(t)[slope][0]) <= 1e-7 * np.max(np.abs(slopes)), name
         # and the exact history takes the reported value there
         exact = normalised_response(r, zeta, np.array([t]))[value][0]
-        assert exact == pytest.approx(float(peaks[name].primary), rel=1e-12, abs=1e-300)
+        assert abs(exact) == pytest.approx(float(peaks[name].primary), rel=1e-12, abs=1e-300)
+
+
+EXTREME_GRID = [
+    (r, z) for r in (0.3, 0.9, 1.0, 2.0, 7.0) for z in (0.0, 0.2, 1.0 / math.sqrt(2.0), 1.0, 2.5)
+]
+
+
+@pytest.mark.parametrize(("r", "zeta"), EXTREME_GRID)
+def test_max_and_min_match_refined_reference(r, zeta):
+    """Signed max and min in each phase against DOP853 refined by Brent, to 1e-9 of the peak.
+
+    After the bump, the reference sees three natural periods; undamped the oscillation
+    repeats (max and min are its supremum and infimum, times ``nan``); damped it decays
+    to 0, so the supremum (infimum) over all ``tau >= 1`` is at least (at most) 0: a
+    response that keeps one sign after the bump has the limit 0 (at ``tau = inf``) as its
+    max or min.
+    """
+    peaks = normalised_peaks(r, zeta, ALL_QUANTITIES)
+    ref = reference(r, zeta)
+    for name in ALL_QUANTITIES:
+        e = peaks[name]
+        scale = float(e.peak)
+        for phase in ("primary", "residual"):
+            for kind, sign in (("max", 1.0), ("min", -1.0)):
+                want, _ = ref.extreme(name, phase, sign)
+                if phase == "residual" and zeta > 0:
+                    want = max(want, 0.0) if sign > 0 else min(want, 0.0)
+                got = getattr(e, f"{phase}_{kind}")
+                t = getattr(e, f"{phase}_{kind}_time")
+                label = (name, phase, kind)
+                assert abs(got - want) <= 1e-9 * scale, label
+                if phase == "primary":
+                    assert 0.0 <= t <= 1.0, label
+                elif zeta == 0.0:
+                    assert math.isnan(t), label
+                    continue
+                elif math.isinf(t):
+                    assert got == 0.0 and zeta >= 1.0, label
+                    continue
+                else:
+                    assert t >= 1.0, label
+                # the reported time carries the reported value
+                assert abs(ref.quantity(name, t)[0] - got) <= 1e-9 * scale, label
+        assert e.primary_min <= e.primary_max and e.residual_min <= e.residual_max
 
 
 # --------------------------------------------------------------------------------------
@@ -300,36 +379,39 @@ def test_undamped_resonance_hand_solution():
     #     y = (1 - cos(theta)) / 2,    x = y + z,   x' = (sin(theta) - theta cos(theta)) / 4,
     #     x'' = -z = theta sin(theta) / 4,   theta = 2 pi tau in [0, 2 pi].
     # End of the bump: z = 0, z' = -2 pi / 4 = -pi / 2, then z = -(pi / 2) sin(s): the
-    # residual amplitude of every quantity is pi / 2, first reached at s = pi / 2
-    # (tau = 1.25) for z, x and x'', and at once (tau = 1) for z' and x'.
+    # residual amplitude of every quantity is pi / 2, reached over and over (undamped: the
+    # residual max and min are the supremum pi / 2 and infimum -pi / 2, with no time).
     peaks = normalised_peaks(1.0, 0.0, ALL_QUANTITIES)
     for name in ALL_QUANTITIES:
-        assert abs(float(peaks[name].residual)) == pytest.approx(math.pi / 2, rel=1e-12)
-    for name in ("displacement", "relative_displacement", "acceleration"):
-        assert float(peaks[name].residual_time) == pytest.approx(1.25, rel=1e-12)
-    for name in ("velocity", "relative_velocity"):
-        assert float(peaks[name].residual_time) == pytest.approx(1.0, rel=1e-12)
+        assert float(peaks[name].residual) == pytest.approx(math.pi / 2, rel=1e-12)
+        assert peaks[name].residual_max == pytest.approx(math.pi / 2, rel=1e-12)
+        assert peaks[name].residual_min == pytest.approx(-math.pi / 2, rel=1e-12)
+        assert math.isnan(peaks[name].residual_max_time), name
+        assert math.isnan(peaks[name].residual_min_time), name
     # Primary |z| = |x''|: stationary where sin + theta cos = 0, i.e. tan(theta) = -theta;
     # the larger root is in (3 pi / 2, 2 pi), and |theta sin(theta)| / 4 there (~1.2036)
     # is below pi / 2, so the overall peak is the residual one.
     th = brentq(lambda t: math.sin(t) + t * math.cos(t), 1.5 * math.pi, 2.0 * math.pi, xtol=1e-15)
     z_star = -th * math.sin(th) / 4.0
-    assert float(peaks["relative_displacement"].primary) == pytest.approx(z_star, rel=1e-12)
-    assert float(peaks["acceleration"].primary) == pytest.approx(-z_star, rel=1e-12)
+    assert z_star > 0.0
+    assert peaks["relative_displacement"].primary_max == pytest.approx(z_star, rel=1e-12)
+    assert peaks["acceleration"].primary_min == pytest.approx(-z_star, rel=1e-12)
     for name in ("relative_displacement", "acceleration"):
+        assert float(peaks[name].primary) == pytest.approx(z_star, rel=1e-12)
         assert float(peaks[name].primary_time) == pytest.approx(th / TWO_PI, rel=1e-9)
         assert float(peaks[name].peak) == pytest.approx(math.pi / 2, rel=1e-12)
     # Primary x: x' = 0 where tan(theta) = theta, root in (pi, 3 pi / 2) (~4.4934), where
     # x ~ 1.705 > pi / 2: the displacement's peak is the primary one.
     th = brentq(lambda t: math.sin(t) - t * math.cos(t), math.pi, 1.5 * math.pi, xtol=1e-15)
     x_star = 0.5 * (1.0 - math.cos(th)) - th * math.sin(th) / 4.0
-    assert float(peaks["displacement"].primary) == pytest.approx(x_star, rel=1e-12)
+    assert peaks["displacement"].primary_max == pytest.approx(x_star, rel=1e-12)
     assert float(peaks["displacement"].primary_time) == pytest.approx(th / TWO_PI, rel=1e-9)
     assert float(peaks["displacement"].peak) == pytest.approx(x_star, rel=1e-12)
     # Primary x' and z': |x'| <= (1 + theta) / 4 < pi / 2 until near the end, where both
     # reach -pi / 2 with nonzero slope: the primary extreme is the end, tau = 1.
     for name in ("velocity", "relative_velocity"):
-        assert float(peaks[name].primary) == pytest.approx(-math.pi / 2, rel=1e-12)
+        assert peaks[name].primary_min == pytest.approx(-math.pi / 2, rel=1e-12)
+        assert peaks[name].primary_min_time == 1.0
         assert float(peaks[name].primary_time) == 1.0
     # and the time history itself, against the formulas
     tau = np.linspace(0.0, 1.0, 257)
@@ -498,7 +580,8 @@ def test_peaks_broadcast_equals_pointwise():
     r = np.array(RATIOS)[:, None]
     z = np.array(ZETAS)[None, :]
     grid = normalised_peaks(r, z, ALL_QUANTITIES)
-    fields = ("peak", "primary", "primary_time", "residual", "residual_time")
+    fields = ("peak", "primary", "primary_time", "residual", "residual_time", "peak_time",
+              *(f.name for f in dataclasses.fields(Extremes)))
     for name in ALL_QUANTITIES:
         for f in fields:
             assert getattr(grid[name], f).shape == (len(RATIOS), len(ZETAS))
@@ -507,8 +590,9 @@ def test_peaks_broadcast_equals_pointwise():
             point = normalised_peaks(ri, zj, ALL_QUANTITIES)
             for name in ALL_QUANTITIES:
                 for f in fields:
-                    assert getattr(grid[name], f)[i, j] == getattr(point[name], f), (ri, zj, f)
-    # scalar in, 0-d arrays out; default quantities
+                    got, want = getattr(grid[name], f)[i, j], getattr(point[name], f)
+                    assert got == want or (math.isnan(got) and math.isnan(want)), (ri, zj, f)
+    # scalar in, floats out; default quantities
     point = normalised_peaks(2.0, 0.3)
     assert set(point) == {
         "acceleration",

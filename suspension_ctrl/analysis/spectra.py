@@ -172,9 +172,9 @@ def shock_spectrum(
     for q, p in peaks.items():
         attrs = {"units": UNITS[q]}
         data[f"peak_{q}"] = (("ratio", "zeta"), p.peak, {**attrs, "long_name": f"peak {q}"})
-        data[f"primary_{q}"] = (("ratio", "zeta"), np.abs(p.primary), attrs)
-        data[f"residual_{q}"] = (("ratio", "zeta"), np.abs(p.residual), attrs)
-        for name, t in (("peak_time", p.time), ("primary_time", p.primary_time),
+        data[f"primary_{q}"] = (("ratio", "zeta"), p.primary, attrs)
+        data[f"residual_{q}"] = (("ratio", "zeta"), p.residual, attrs)
+        for name, t in (("peak_time", p.peak_time), ("primary_time", p.primary_time),
                         ("residual_time", p.residual_time)):
             data[f"{name}_{q}"] = (("ratio", "zeta"), t, {"units": "t/tp"})
     data["peak_spring_force"] = data["peak_relative_displacement"][:2] + (
@@ -265,7 +265,7 @@ def _sdof_closed_form(system: SDOF, bump: VersedSineBump, speeds: np.ndarray) ->
     data = {}
     for q, (k, unit) in scale.items():
         data[f"peak_{q}"] = ("speed", k * peaks[q].peak, {"units": unit})
-        data[f"peak_time_{q}"] = ("speed", peaks[q].time * tp, {"units": "s"})
+        data[f"peak_time_{q}"] = ("speed", peaks[q].peak_time * tp, {"units": "s"})
     return xr.Dataset(
         data,
         coords={

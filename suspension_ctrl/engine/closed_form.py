@@ -9,18 +9,18 @@ normalised unless its name says otherwise:
   ``wn**2 hb``, jerks over ``wn**3 hb``;
 * ``r = w / wn = tn / tp`` the frequency ratio, ``zeta`` the damping ratio.
 
-Peaks are the maxima over all ``t >= 0`` of ``|q(t)|``, found from the extrema of the
-closed form: during the bump (the *primary* peak) the candidates are the bump's ends
-and every root of ``q'`` (bracketed on a grid finer than either oscillation, then
-solved to machine precision by :func:`scipy.optimize.elementwise.find_root`); after the
-bump (the *residual* peak) the free response is a damped sinusoid (or a sum of two
-exponentials) whose first extremum is known in closed form.
+Extremes (the largest and smallest ``q(t)``, as
+:class:`~suspension_ctrl.engine.extremes.Extremes`) are found from the closed form:
+during the bump (the *primary* phase) the candidates are the bump's ends and every root
+of ``q'`` (bracketed on a grid finer than either oscillation, then solved to machine
+precision by :func:`scipy.optimize.elementwise.find_root`); after the bump (the
+*residual* phase) the free response is a damped sinusoid (or a sum of two exponentials)
+whose stationary points are known in closed form.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
@@ -29,6 +29,7 @@ from scipy.optimize import elementwise
 from suspension_ctrl import validation as v
 from suspension_ctrl._generated import sdof_kernels as _k
 from suspension_ctrl.constants import TWO_PI
+from suspension_ctrl.engine.extremes import Extremes
 from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.roots import bracketed_newton
 
@@ -238,17 +239,24 @@ def _grid_size(r: np.ndarray) -> np.ndarray:
     return (_SAMPLES_PER_PERIOD * nice).astype(int)
 
 
-def _best(p: np.ndarray, value: np.ndarray, tau: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
-    """For each point index in ``p``, the candidate of largest ``|value|``."""
-    order = np.lexsort((-np.abs(value), p))
+def _max_min(p: np.ndarray, value: np.ndarray, tau: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
+    """For each point index in ``p``, the candidates of largest and smallest ``value``.
+
+    Returns ``(max, max_tau, min, min_tau)``, each of length ``n``; among equal values the
+    earliest candidate in the input order is taken.
+    """
+    order = np.lexsort((value, p))
     p, value, tau = p[order], value[order], tau[order]
     first = np.ones(p.shape, bool)
     first[1:] = p[1:] != p[:-1]
-    best_v = np.zeros(n)
-    best_t = np.zeros(n)
-    best_v[p[first]] = value[first]
-    best_t[p[first]] = tau[first]
-    return best_v, best_t
+    last = np.ones(p.shape, bool)
+    last[:-1] = first[1:]
+    vmax, tmax, vmin, tmin = (np.zeros(n) for _ in range(4))
+    vmin[p[first]] = value[first]
+    tmin[p[first]] = tau[first]
+    vmax[p[last]] = value[last]
+    tmax[p[last]] = tau[last]
+    return vmax, tmax, vmin, tmin
 
 
 def _select(values: np.ndarray, which: np.ndarray) -> np.ndarray:
@@ -256,16 +264,22 @@ def _select(values: np.ndarray, which: np.ndarray) -> np.ndarray:
     return np.take_along_axis(values, which[None, :], axis=0)[0]
 
 
-def _refine_maximum(
-    a: np.ndarray, b: np.ndarray, c: np.ndarray, r: np.ndarray, zeta: np.ndarray, which: int
+def _refine_extremum(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, r: np.ndarray, zeta: np.ndarray,
+    which: np.ndarray, sign: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Maximise ``|q|`` on ``[a, c]`` given ``|q(b)| >= |q(a)|, |q(c)|``; returns (tau, q)."""
+    """Maximise ``sign * q`` on ``[a, c]`` given ``sign q(b) >= sign q(a), sign q(c)``.
 
-    def f(x: np.ndarray, rr: np.ndarray, zz: np.ndarray) -> np.ndarray:
-        return -np.abs(_bump_eval(x, rr, zz)[which])
+    Element-wise: ``which`` indexes the kernel output of ``q``; ``sign = 1`` refines a
+    local maximum of ``q``, ``sign = -1`` a local minimum. Returns ``(tau, q)``.
+    """
 
-    res = elementwise.find_minimum(f, (a, b, c), args=(r, zeta))
-    return res.x, _bump_eval(res.x, r, zeta)[which]
+    def f(x: np.ndarray, rr: np.ndarray, zz: np.ndarray, ww: np.ndarray,
+          ss: np.ndarray) -> np.ndarray:
+        return -ss * _select(_bump_eval(x, rr, zz), ww)
+
+    res = elementwise.find_minimum(f, (a, b, c), args=(r, zeta, which, sign))
+    return res.x, _select(_bump_eval(res.x, r, zeta), which)
 
 
 def _bracketed_newton(
@@ -317,17 +331,20 @@ def _bracketed_newton(
 
 
 def _primary(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict:
-    """Largest ``|q|`` during the bump and its ``tau``, for 1-D ``r``, ``zeta``.
+    """Largest and smallest ``q`` during the bump with their ``tau``, for 1-D ``r``, ``zeta``.
 
-    Candidates are the bump's ends, samples where ``q'`` is exactly zero, and the
-    roots of ``q'`` inside every grid interval where it changes sign; all roots of all
-    quantities are refined together in one vectorised bracketing solve.
+    Returns ``{q: (max, max_tau, min, min_tau)}``. Candidates are the bump's ends,
+    samples where ``q'`` is exactly zero, the roots of ``q'`` inside every grid interval
+    where it changes sign, and the discrete local extrema of ``q`` with no sign change of
+    ``q'`` beside them (refined by a bracketed minimisation); all roots of all quantities
+    are refined together in one vectorised bracketing solve.
     """
     n = r.size
     value_idx = np.array([_BUMP_INDEX[QUANTITIES[q][0]] for q in quantities])
     deriv_idx = np.array([_BUMP_INDEX[QUANTITIES[q][1]] for q in quantities])
     cand: list[tuple[np.ndarray, ...]] = []  # (quantity, point, tau, value)
     brackets: list[tuple[np.ndarray, ...]] = []  # (quantity, point, lo, hi)
+    lone: list[tuple[np.ndarray, ...]] = []  # (quantity, point, a, b, c, sign)
     sizes = _grid_size(r)
     regime = np.select([zeta == 0, zeta < 1, zeta == 1], [0, 1, 2], 3) + 4 * (r == 1)
     group = sizes * 8 + regime
@@ -349,17 +366,17 @@ def _primary(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict
             cand.append((np.full(pz.size, qi), idx[pz], taus[jz + 1], val[pz, jz + 1]))
             sign_change = der[:, :-1] * der[:, 1:] < 0
             pb, jb = np.nonzero(sign_change)
-            # discrete interior maxima of |q| with no sign change of q' beside them
-            mag = np.abs(val)
-            local = (mag[:, 1:-1] >= mag[:, :-2]) & (mag[:, 1:-1] >= mag[:, 2:])
-            lone = local & ~sign_change[:, :-1] & ~sign_change[:, 1:] & (der[:, 1:-1] != 0)
-            pl, jl = np.nonzero(lone)
-            if pl.size:
-                tl, vl = _refine_maximum(
-                    taus[jl], taus[jl + 1], taus[jl + 2], r[idx][pl], zeta[idx][pl],
-                    value_idx[qi],
-                )
-                cand.append((np.full(pl.size, qi), idx[pl], tl, vl))
+            # discrete interior maxima and minima of q with no sign change of q' beside
+            # them (two roots of q' inside one interval)
+            quiet = ~sign_change[:, :-1] & ~sign_change[:, 1:] & (der[:, 1:-1] != 0)
+            mid = val[:, 1:-1]
+            for sign, local in (
+                (1.0, (mid >= val[:, :-2]) & (mid >= val[:, 2:])),
+                (-1.0, (mid <= val[:, :-2]) & (mid <= val[:, 2:])),
+            ):
+                pl, jl = np.nonzero(local & quiet)
+                lone.append((np.full(pl.size, qi), idx[pl], taus[jl], taus[jl + 1],
+                             taus[jl + 2], np.full(pl.size, sign)))
             brackets.append(
                 (np.full(pb.size, qi), idx[pb], taus[jb], taus[jb + 1],
                  der[pb, jb], der[pb, jb + 1])
@@ -373,11 +390,15 @@ def _primary(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict
         )
         values = _select(_bump_eval(root, r[bp], zeta[bp]), value_idx[bq])
         cand.append((bq, bp, root, values))
+    lq, lp, la, lb, lc, ls = (np.concatenate(c) for c in zip(*lone, strict=True))
+    if lq.size:
+        tl, vl = _refine_extremum(la, lb, lc, r[lp], zeta[lp], value_idx[lq], ls)
+        cand.append((lq, lp, tl, vl))
     cq, cp, ct, cv = (np.concatenate(c) for c in zip(*cand, strict=True))
     result = {}
     for qi, q in enumerate(quantities):
         sel = cq == qi
-        result[q] = _best(cp[sel], cv[sel], ct[sel], n)
+        result[q] = _max_min(cp[sel], cv[sel], ct[sel], n)
     return result
 
 
@@ -417,61 +438,77 @@ def _free_first_extremum(q0: np.ndarray, v0: np.ndarray, zeta: np.ndarray) -> np
 
 
 def _residual(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict:
-    """Largest ``|q|`` after the bump and its ``tau``, for 1-D ``r``, ``zeta``."""
+    """Largest and smallest ``q`` after the bump with their ``tau``, for 1-D ``r``, ``zeta``.
+
+    Returns ``{q: (max, max_tau, min, min_tau)}``. The free response after the bump is
+    known in closed form:
+
+    * underdamped: its stationary points are half a damped period apart, with values
+      alternating in sign and decaying, so the max and min are among the value at the
+      bump's end and the first two stationary points;
+    * undamped: it oscillates for ever with amplitude ``A``; the values are the supremum
+      ``A`` and infimum ``-A``, with times ``nan`` (as :mod:`suspension_ctrl.engine.modal`);
+    * critically and over-damped: at most one stationary point, and ``q -> 0``; the max and
+      min are among the end value, that point, and the limit ``0``, which is reached only
+      at ``tau = inf`` (taken only when it is strictly beyond every other candidate, so it
+      is a max or min only when ``q`` keeps one sign after the bump; it never has the
+      largest magnitude unless ``q`` vanishes after the bump).
+    """
     end = _bump_eval(np.ones_like(r), r, zeta)
     z1, v1 = end[_BUMP_INDEX["z"]], end[_BUMP_INDEX["z_d"]]
+    osc = (zeta > 0) & (zeta < 1)
+    und = zeta == 0
+    decay = zeta >= 1
+    half = np.full(r.shape, np.inf)
+    half[osc] = np.pi / np.sqrt(1.0 - zeta[osc] ** 2)
+    to_tau = r / TWO_PI
     result = {}
     for q in quantities:
         alpha, beta = QUANTITIES[q][2](zeta)
         q0 = alpha * z1 + beta * v1
         dq0 = alpha * v1 + beta * (-z1 - 2.0 * zeta * v1)
-        th = _free_first_extremum(q0, dq0, zeta)
-        finite = np.isfinite(th)
-        q1 = np.zeros_like(q0)
+        th1 = _free_first_extremum(q0, dq0, zeta)
+        th2 = th1 + half
+        # candidate angles: 0, th1 (if finite), th2 (underdamped only)
+        ths = np.stack([np.zeros_like(q0), th1, th2])
+        vals = np.stack([q0, np.zeros_like(q0), np.zeros_like(q0)])
+        finite = np.isfinite(ths[1:]) & ~und
         if finite.any():
-            q1[finite] = _free_eval(th[finite], q0[finite], dq0[finite], zeta[finite])[0]
-        take = finite & (np.abs(q1) > np.abs(q0))
-        value = np.where(take, q1, q0)
-        tau = 1.0 + np.where(take, th, 0.0) * r / TWO_PI
-        result[q] = (value, tau)
+            k, i = np.nonzero(finite)
+            vals[1 + k, i] = _free_eval(ths[1 + k, i], q0[i], dq0[i], zeta[i])[0]
+        # non-candidates: never chosen
+        vmax_c = np.where(np.concatenate([np.ones((1, q0.size), bool), finite]), vals, -np.inf)
+        vmin_c = np.where(np.concatenate([np.ones((1, q0.size), bool), finite]), vals, np.inf)
+        jmax = np.argmax(vmax_c, axis=0)
+        jmin = np.argmin(vmin_c, axis=0)
+        cols = np.arange(q0.size)
+        vmax, tmax = vmax_c[jmax, cols], ths[jmax, cols]
+        vmin, tmin = vmin_c[jmin, cols], ths[jmin, cols]
+        tmax = 1.0 + tmax * to_tau
+        tmin = 1.0 + tmin * to_tau
+        # the limit 0 at infinity (critically and over-damped)
+        up = decay & (vmax < 0.0)
+        vmax = np.where(up, 0.0, vmax)
+        tmax = np.where(up, np.inf, tmax)
+        down = decay & (vmin > 0.0)
+        vmin = np.where(down, 0.0, vmin)
+        tmin = np.where(down, np.inf, tmin)
+        # undamped: supremum and infimum of q0 cos(theta) + dq0 sin(theta)
+        if und.any():
+            amp = np.hypot(q0, dq0)
+            vmax = np.where(und, amp, vmax)
+            vmin = np.where(und, -amp, vmin)
+            tmax = np.where(und, np.nan, tmax)
+            tmin = np.where(und, np.nan, tmin)
+        result[q] = (vmax, tmax, vmin, tmin)
     return result
-
-
-@dataclass(frozen=True)
-class Peaks:
-    """Exact normalised peaks of one quantity over a set of ``(ratio, zeta)`` points.
-
-    All arrays have the broadcast shape of the inputs. Values are signed (the sign of
-    ``q`` at the peak of ``|q|``); times are ``tau = t / tp``.
-
-    Attributes
-    ----------
-    peak : ndarray
-        ``max |q|`` over all ``t >= 0``.
-    primary, primary_time : ndarray
-        Signed extreme value during the bump (``0 <= tau <= 1``) and its time.
-    residual, residual_time : ndarray
-        Signed extreme value after the bump (``tau >= 1``) and its time.
-    """
-
-    peak: np.ndarray
-    primary: np.ndarray
-    primary_time: np.ndarray
-    residual: np.ndarray
-    residual_time: np.ndarray
-
-    @property
-    def time(self) -> np.ndarray:
-        """``tau`` at which the overall peak occurs."""
-        use_res = np.abs(self.residual) > np.abs(self.primary)
-        return np.where(use_res, self.residual_time, self.primary_time)
 
 
 def normalised_peaks(
     ratio: float | np.ndarray,
     zeta: float | np.ndarray,
     quantities: Sequence[str] = DEFAULT_QUANTITIES,
-) -> dict[str, Peaks]:
+) -> dict[str, Extremes]:
     """Exact peaks of the normalised SDOF response to a versed-sine bump.
 
     Parameters
@@ -487,9 +524,15 @@ def normalised_peaks(
 
     Returns
     -------
-    dict of str to Peaks
-        One :class:`Peaks` per quantity, arrays shaped like ``ratio`` and ``zeta``
-        broadcast together.
+    dict of str to Extremes
+        One :class:`~suspension_ctrl.engine.extremes.Extremes` per quantity: the largest
+        and smallest value during the bump (``0 <= tau <= 1``) and after it
+        (``tau >= 1``), with their times in ``tau = t / tp``; arrays shaped like
+        ``ratio`` and ``zeta`` broadcast together (floats for scalar inputs). After the
+        bump of an undamped SDOF (``zeta = 0``) the residual values are the supremum and
+        infimum of the free oscillation and their times are ``nan``; critically and
+        over-damped, a residual max (min) of ``0`` at ``tau = inf`` is the limit of a
+        response that stays negative (positive) after the bump.
 
     Raises
     ------
@@ -509,13 +552,10 @@ def normalised_peaks(
     resid = _residual(rf, zf, quantities)
     out = {}
     for q in quantities:
-        pv, pt = prim[q]
-        rv, rt = resid[q]
-        out[q] = Peaks(
-            peak=np.maximum(np.abs(pv), np.abs(rv)).reshape(shape),
-            primary=pv.reshape(shape),
-            primary_time=pt.reshape(shape),
-            residual=rv.reshape(shape),
-            residual_time=rt.reshape(shape),
-        )
+        fields = (*prim[q], *resid[q])
+        out[q] = Extremes(*(_shaped(f, shape) for f in fields))
     return out
+
+
+def _shaped(a: np.ndarray, shape: tuple[int, ...]) -> float | np.ndarray:
+    return float(a[0]) if shape == () else a.reshape(shape)

@@ -235,7 +235,7 @@ def section_acceleration(rep: Report) -> None:
     rgrid = np.geomspace(0.2, 20, 400)
     pk = closed_form.normalised_peaks(rgrid[:, None], zgrid[None, :],
                                       ["acceleration"])["acceleration"]
-    during = np.abs(pk.primary) >= np.abs(pk.residual)
+    during = pk.primary >= pk.residual
     all_during = np.all(during, axis=1)
     idx = np.flatnonzero(~all_during)
     r_min = float(rgrid[idx[-1] + 1]) if idx.size else float(rgrid[0])
