@@ -433,13 +433,11 @@ class SegmentedSolution:
                            s[r[want], k[want] + 1], d_a[want], d_b[want]))
                 # a sample that is a discrete extremum with no sign change beside it: a
                 # pair of close roots inside one interval; Newton from the sample
-                ends = np.concatenate([k, k + 1])
-                rr, jj2 = np.concatenate([r, r]), np.concatenate([jj, jj])
-                inner = (ends >= 1) & (ends <= size - 1)
-                key = np.unique((rr[inner] * (size + 1) + ends[inner]) * nj + jj2[inner])
-                j2 = key % nj
-                i2 = (key // nj) % (size + 1)
-                r2 = key // (nj * (size + 1))
+                near = np.zeros(val.shape, bool)  # samples at the ends of those intervals
+                near[r, k, jj] = True
+                near[r, k + 1, jj] = True
+                r2, i2, j2 = np.nonzero(near[:, 1:-1])
+                i2 = i2 + 1
                 dm, d0, dp = der[r2, i2 - 1, j2], der[r2, i2, j2], der[r2, i2 + 1, j2]
                 vm, v0, vp = val[r2, i2 - 1, j2], val[r2, i2, j2], val[r2, i2 + 1, j2]
                 lone = (dm * d0 >= 0) & (d0 * dp >= 0) & (d0 != 0) & (
