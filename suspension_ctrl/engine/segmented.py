@@ -406,6 +406,12 @@ class SegmentedSolution:
                 frac = np.linspace(0.0, 1.0, size + 1)
                 s = lo[rows, None] + (hi - lo)[rows, None] * frac[None, :]  # (R, S)
                 val, der = self.grid_values(p[rows], g[rows], s, js)
+                # a slope that vanishes at a segment's start (from rest, say) does so only
+                # up to the rounding of the terms it sums: that noise must not bracket a
+                # root beside the start, whose value is a candidate anyway
+                terms = self._bounds(p[rows], g[rows], js, lo[rows], 1) + np.abs(
+                    self.q1[p[rows], g[rows]][:, js])
+                der[:, 0] = np.where(np.abs(der[:, 0]) <= 1e-12 * terms, 0.0, der[:, 0])
                 t_glob = self.t0[p[rows], g[rows]][:, None] + s  # (R, S)
                 # sampled extremes first: they set the bar for the brackets
                 imax = np.argmax(val, axis=1)  # (R, J)
@@ -450,7 +456,11 @@ class SegmentedSolution:
                     for _ in range(20):
                         d1, d2 = self._item_values(ip, ig, js[j2], sl, (1, 2))
                         with np.errstate(divide="ignore", invalid="ignore"):
-                            sl = np.clip(sl - np.where(d2 != 0, d1 / d2, 0.0), a_lo, a_hi)
+                            new = np.clip(sl - np.where(d2 != 0, d1 / d2, 0.0), a_lo, a_hi)
+                        done = np.all(np.abs(new - sl) <= 1e-15 * np.maximum(np.abs(sl), 1.0))
+                        sl = new
+                        if done:
+                            break
                     self._merge_items(phase, ip, ig, j2, sl, js)
         if not br:
             return
