@@ -525,7 +525,8 @@ def _peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
             "natural_frequency_hz": system.fn,
         }
         for name in ds.data_vars:
-            row[str(name)] = float(ds[name].values[i])
+            value = float(ds[name].values[i])
+            row[str(name)] = value if math.isfinite(value) else None  # undamped: no time
         rows.append(row)
     return rows
 

@@ -247,3 +247,20 @@ def test_a_bistate_damper_changes_the_rows(capsys, tmp_path):
     lin = peaks(capsys, write(tmp_path, QC, "lin.json"), "versed-sine:0.45:0.06", "3")[0]
     # less damping in jounce (the wheel pushed up into the body): a smaller body peak
     assert soft["peak_body_acceleration"] < lin["peak_body_acceleration"]
+
+
+def test_the_sdof_options_form_with_no_damping_gives_null_times(capsys):
+    """An undamped SDOF never stops oscillating: the time of its residual peak does not
+    exist and is ``null`` (JSON) or empty (CSV), the peak is the oscillation's amplitude."""
+    args = ["peaks", "--mass", 300, "--stiffness", 1.7e4, "--damping", 0, "--height", 0.05,
+            "--length", 0.5, "--speed", "5"]
+    code, out, err = run(capsys, *args, "--format", "json")
+    assert code == 0 and err == ""
+    row = json.loads(out)[0]
+    wn = math.sqrt(1.7e4 / 300.0)
+    r = 2 * math.pi * 5.0 / 0.5 / wn
+    want = reference.peak("displacement", r, 0.0) * 0.05
+    assert row["peak_displacement"] == pytest.approx(want, rel=1e-8)
+    assert all(v is None or math.isfinite(v) for v in row.values())
+    code, out, err = run(capsys, *args, "--format", "csv")
+    assert code == 0 and "nan" not in out

@@ -730,3 +730,17 @@ def test_chattering_is_found_on_its_own_damper():
         hybrid.bump_response(bar_model(), {"front": hybrid.JounceRebound(3000.0, 0.3),
                                            "rear": friction},
                              VersedSineBump(0.05, 0.45), 3.0)
+
+
+def test_a_dead_band_that_leaves_a_wheel_undamped_gives_up_with_a_clear_error():
+    """With no damping in the front damper's middle region the front wheel hop decays
+    only through the body (a damping ratio of about 1e-8): the exact search after the
+    bump stops with a SimulationError instead of running on for hours."""
+    from suspension_ctrl.errors import SimulationError
+    from suspension_ctrl.models import Axle, HalfCar
+
+    car = HalfCar(1200.0, 1800.0, Axle(1.1, 40.0, 2e4, 1600.0, 2e5),
+                  Axle(1.5, 45.0, 2.2e4, 1600.0, 2e5))
+    dead = hybrid.PiecewiseLinearDamper([-0.1, 0.1], [2000.0, 0.0, 2000.0])
+    with pytest.raises(SimulationError, match="decays too slowly"):
+        hybrid.bump_response(car, {"front": dead}, VersedSineBump(0.06, 0.45), 3.0)

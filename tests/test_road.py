@@ -772,3 +772,25 @@ def test_to_pandas(model):
     assert df.index.name == "time"
     np.testing.assert_array_equal(df.index.to_numpy(), t)
     np.testing.assert_array_equal(df.to_numpy(), resp.evaluate(t).T)
+
+
+@pytest.mark.parametrize("model", [SDOF.from_physical(300.0, 1.7e4, 300.0), CAR],
+                         ids=["sdof", "quarter-car"])
+def test_versed_sine_times_are_from_the_wheel_reaching_the_bump(model):
+    """One wheel on the versed sine (the modal engine): every extreme's time gives its
+    value, and the times agree with the segmented engine on the same bump."""
+    from suspension_ctrl.engine.segmented import SegmentedSolution
+
+    bump = VersedSineBump(height=0.05, length=0.5)
+    resp = road_response(model, bump, 5.0)
+    seg = SegmentedSolution(model.model(), bump, [5.0])
+    other = dict(zip(resp.outputs, seg.extremes(range(len(resp.outputs))), strict=True))
+    for out in resp.outputs:
+        ext = resp.extremes(out)
+        for key in ("primary_max", "primary_min", "residual_max", "residual_min"):
+            value, when = getattr(ext, key), getattr(ext, key + "_time")
+            scale = max(ext.peak, 1e-300)
+            assert abs(resp.output(out, np.array([when]))[0] - value) <= 1e-9 * scale, key
+            assert value == pytest.approx(float(getattr(other[out], key)[0]), rel=1e-9,
+                                          abs=1e-12 * scale), key
+        assert ext.peak_time == pytest.approx(float(other[out].peak_time[0]), abs=1e-9)

@@ -176,15 +176,8 @@ class VersedSineResponse(RoadResponse):
         if self._modal is None:
             raise SimulationError("the model is defective (critically damped, say): its "
                                   "versed-sine extremes need the normalised engine")
-        e = modal.output_extremes(self._modal, j)
-        h = self._height
-        return Extremes(
-            h * float(e.primary_max[0]), float(e.primary_max_time[0]),
-            h * float(e.primary_min[0]), float(e.primary_min_time[0]),
-            h * float(e.residual_max[0]), float(e.residual_max_time[0]) + self.duration,
-            h * float(e.residual_min[0]), float(e.residual_min_time[0]) + self.duration,
-        )
-
+        # the modal engine's times are already from the wheel reaching the bump
+        return modal.output_extremes(self._modal, j)[0].scaled(value=self._height)
 
 
 def _single_wheel_sine(model: Model, road: object) -> bool:

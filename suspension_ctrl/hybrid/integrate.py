@@ -48,6 +48,11 @@ if TYPE_CHECKING:
 
 _SAMPLES_PER_PERIOD = 12
 _CHUNK = 96
+#: After the bump, an undamped mode with several frequencies (no switch ends it) is
+#: followed for this many periods of its slowest frequency before the run gives up.
+_UNDAMPED_PERIODS = 200
+#: Grid samples after the bump before a run that does not settle is given up.
+_FINAL_SAMPLE_BUDGET = 400_000
 _SUBDIVIDE = 8
 _MAX_DEPTH = 8
 _NEWTON_ITER = 60
@@ -285,6 +290,7 @@ class _Run:
             for ph in phases]
         self.modes: dict[tuple[str, tuple[int, ...]], Mode] = {}
         self._by_index: dict[tuple[int, tuple[int, ...]], Mode] = {}
+        self.final_samples = 0
         self.max_switches = max_switches
         self.theta = 0.0
         self.settle_bound = np.full(len(plant.outputs), np.inf)
@@ -663,6 +669,16 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
             if phase.final:
                 if theta + local >= until and _settled(run, seg.state(local)):
                     break
+                run.final_samples += tau.size
+                if run.final_samples > _FINAL_SAMPLE_BUDGET and theta + local >= until:
+                    lam = np.linalg.eigvals(mode.m[:n, :n])
+                    lam = lam[np.abs(lam) > 0]
+                    zeta = float(np.min(-lam.real / np.abs(lam))) if lam.size else 0.0
+                    raise SimulationError(
+                        f"after the bump the response decays too slowly for an exact peak "
+                        f"search (mode {mode.label}: least damping ratio {zeta:.2g}, a "
+                        f"damper in a region with little damping); stopped after "
+                        f"{_FINAL_SAMPLE_BUDGET:,} samples")
                 if not mode.damped:
                     covered_undamped += end_local - tau[0]
                     if mode.frequencies.size <= 1 and theta + local >= until and (
@@ -671,10 +687,12 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
                     ):
                         run.settle_bound = np.zeros(len(plant.outputs))
                         break  # periodic with no switch in a whole period
-                    if covered_undamped > 1e4:
+                    slowest = max(float(mode.frequencies.min(initial=1.0)), 1e-12)
+                    if covered_undamped > _UNDAMPED_PERIODS * TWO_PI / slowest:
                         raise SimulationError(
-                            "undamped motion after the bump with several frequencies: the "
-                            "exact peak search has no end; add damping"
+                            "undamped motion after the bump with several frequencies (a "
+                            f"damper in a region without damping: {mode.label}): the exact "
+                            "peak search has no end; add damping"
                         )
         w_end = seg.state(local)
         segments[-1] = SegmentRecord(theta, theta + local, phase.label, label(region),
