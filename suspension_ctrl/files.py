@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -123,9 +124,14 @@ class _Reader:
     def number(self, key: str, value: object) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.error(key, f"must be a number, got {_kind(value)}")
-        x = float(value)
-        if not math.isfinite(x):
-            raise self.error(key, f"must be a finite number, got {value!r}")
+        try:
+            x = float(value)
+        except OverflowError:
+            x = math.inf
+        if not math.isfinite(x) or abs(x) > _LARGEST:
+            shown = value if isinstance(value, float) else f"{str(value)[:12]}... "
+            raise self.error(key, f"must be a finite number below {_LARGEST:g} in "
+                             f"magnitude, got {shown}")
         return x
 
     def positive(self, key: str, value: object, unit: str) -> float:
@@ -145,7 +151,8 @@ class _Reader:
             raise self.error(key, f"must be a list of numbers, got {_kind(value)}")
         return [self.number(f"{key}[{i}]", x) for i, x in enumerate(value)]
 
-    def names(self, key: str, value: object, count: int, what: str) -> list[str]:
+    def names(self, key: str, value: object, count: int, what: str,
+              identifiers: bool = True) -> list[str]:
         if not isinstance(value, list):
             raise self.error(key, f"must be a list of strings, got {_kind(value)}")
         for i, x in enumerate(value):
@@ -153,6 +160,10 @@ class _Reader:
                 raise self.error(f"{key}[{i}]", f"must be a string, got {_kind(x)}")
         if len(value) != count:
             raise self.error(key, f"needs {count} name(s) ({what}), got {len(value)}")
+        for i, x in enumerate(value):
+            if identifiers and not _NAME.fullmatch(x):
+                raise self.error(f"{key}[{i}]", f"must be a name of letters, digits and "
+                                 f"underscores, not starting with a digit, got {x!r}")
         return list(value)
 
     def matrix(self, key: str, value: object) -> np.ndarray:
@@ -276,6 +287,34 @@ def _read(path: Path) -> object:
             f"{path}: `{exc.args[0]}`: the key is given twice in one object") from None
 
 
+#: A name of an output or a state (it becomes a JSON key and a CSV column).
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+#: Largest magnitude a number in a model file may have (products of a few parameters
+#: must stay finite).
+_LARGEST = 1e100
+
+#: The key of each damper port's coefficient in a vehicle file.
+_DAMPING_KEYS = {("sdof", "suspension"): "damping",
+                 ("quarter-car", "suspension"): "suspension_damping",
+                 ("half-car", "front"): "front.suspension_damping",
+                 ("half-car", "rear"): "rear.suspension_damping"}
+
+
+def _check_damped(r: _Reader, kind: str, model: Model) -> None:
+    """A vehicle whose model is not stable because a damper's (nominal) coefficient is
+    zero: name that key."""
+    lam = model.poles()
+    if np.all(lam.real < -1e-12 * np.maximum(np.abs(lam), 1e-300)):
+        return
+    for port in model.dampers:
+        if port.coefficient == 0.0:
+            key = _DAMPING_KEYS.get((kind, port.name), port.name)
+            raise r.error(key, "0 N s/m leaves the model undamped: every eigenvalue of A "
+                          "must have a negative real part (a damper form's nominal "
+                          "coefficient counts here)")
+
+
 def load_model(path: str | Path) -> ModelFile:
     """Read a model file (MODEL.json, SI units): forms in the module docstring.
 
@@ -322,6 +361,8 @@ def load_model(path: str | Path) -> ModelFile:
              "state-space": _state_space}[kind]
     try:
         vehicle, model, dampers = build(r, obj)
+        if kind != "state-space":
+            _check_damped(r, kind, model)
         model.check_stable(f"{path}: `A`" if kind == "state-space" else str(path))
     except ParameterError as exc:
         if str(exc).startswith(f"{path}: "):
@@ -436,7 +477,8 @@ def _state_space(r: _Reader, obj: dict) -> tuple[Any, Model, dict]:
     if states is not None and len(set(states)) != len(states):
         twice = next(o for o in states if states.count(o) > 1)
         raise r.error("states", f"the name {twice!r} is given twice")
-    units = r.names("units", obj["units"], p, "one per output") if "units" in obj else None
+    units = r.names("units", obj["units"], p, "one per output",
+                    identifiers=False) if "units" in obj else None
     model = from_control((a, b, c, d), inputs=inputs, wheel_positions=pos, outputs=outputs,
                          units=units, states=states, name=r.path.stem, check_stable=False)
     return model, model, {}

@@ -76,8 +76,21 @@ def test_imports_point_up():
 def test_no_private_name_is_imported_across_modules():
     bad = []
     for name, path in _modules():
+        modules = set()  # local names bound to a package module
         for node, _ in _imports(path):
             for alias in node.names:
-                if alias.name.startswith("_") and node.module != name:
+                if alias.name.startswith("_") and not alias.name.startswith("__") and (
+                        alias.name != "_generated" and node.module != name):
                     bad.append(f"{name}:{node.lineno} imports {node.module}.{alias.name}")
+                modules.add(alias.asname or alias.name)
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                for alias in node.names:
+                    if alias.name.startswith("suspension_ctrl"):
+                        modules.add(alias.asname or alias.name.split(".")[0])
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id in modules and node.attr.startswith("_")
+                    and not node.attr.startswith("__")):
+                bad.append(f"{name}:{node.lineno} uses {node.value.id}.{node.attr}")
     assert not bad, bad

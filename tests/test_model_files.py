@@ -268,7 +268,10 @@ BAD = {
     "axle-damper": (
         _edit(HALF, (("front", "suspension_damping"), {"switched": {"after": -1, "alpha": 1}})),
         "`front.suspension_damping.switched.after`"),
-    "undamped": (_edit(SDOF_FILE, (("damping",), 0.0)), "not stable"),
+    "undamped": (_edit(SDOF_FILE, (("damping",), 0.0)), "`damping`: 0 N s/m leaves"),
+    "axle-undamped": (_edit(HALF, (("front", "suspension_damping"), 0.0),
+                            (("rear", "suspension_damping"), 0.0)), "`front.suspension_damping`"),
+    "ss-output-name": (_edit(SS, (("outputs",), ["x", "a,b"])), "`outputs[1]`"),
     "ss-missing-outputs": (_edit(SS, (("outputs",), _DELETE)), "`outputs`"),
     "ss-extra-key": (_edit(SS, (("dampers",), [])), "`dampers`"),
     "ss-non-square": (_edit(SS, (("A",), [[0, 1, 0], [-100, -4, 0]])), "`A`"),

@@ -183,7 +183,7 @@ def _free_minimum(
     the time ``inf``.
     """
     q0, v0, zeta = (np.asarray(a, float) for a in np.broadcast_arrays(q0, v0, zeta))
-    th = closed_form._free_first_extremum(q0, v0, zeta)
+    th = closed_form.free_first_extremum(q0, v0, zeta)
     osc = zeta < 1
     # a start that is itself stationary (v0 = 0, or so small that the first extremum
     # rounds to theta = 0, where q = q0 is the maximum): the minimum is the next one
@@ -194,7 +194,7 @@ def _free_minimum(
     finite = np.isfinite(th)
     val = np.zeros(zeta.shape)
     if finite.any():
-        val[finite] = closed_form._free_eval(th[finite], q0[finite], v0[finite], zeta[finite])[0]
+        val[finite] = closed_form.free_eval(th[finite], q0[finite], v0[finite], zeta[finite])[0]
     return th, val
 
 
@@ -228,7 +228,7 @@ def long_bump_peak_acceleration(
     f2 = 0.5 * (1.0 - q2)
     out = r.ravel() ** 2 * f2
     if law == "damped-next":
-        q4 = closed_form._free_eval(th, np.ones_like(zf), np.zeros_like(zf), zf)[0]
+        q4 = closed_form.free_eval(th, np.ones_like(zf), np.zeros_like(zf), zf)[0]
         f4 = -(th**2) / 4 + 0.5 * (1.0 - q4)
         out = out + r.ravel() ** 4 * f4
     return out.reshape(r.shape)
@@ -258,10 +258,10 @@ def short_bump_peak_displacement(
     r, z = _inputs(ratio, zeta)
     q0, v0 = (np.broadcast_to(a, r.shape) for a in _ak.short_bump_end_state(r, z))
     q0, v0, zf = q0.ravel(), v0.ravel(), z.ravel()
-    th = closed_form._free_first_extremum(q0, v0, zf)
+    th = closed_form.free_first_extremum(q0, v0, zf)
     q1 = np.zeros_like(q0)
     finite = np.isfinite(th)
-    q1[finite] = closed_form._free_eval(th[finite], q0[finite], v0[finite], zf[finite])[0]
+    q1[finite] = closed_form.free_eval(th[finite], q0[finite], v0[finite], zf[finite])[0]
     return np.maximum(np.abs(q0), np.abs(q1)).reshape(r.shape)
 
 

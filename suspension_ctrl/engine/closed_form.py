@@ -153,7 +153,7 @@ def _bump_eval(tau: np.ndarray, r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     return out.reshape((len(_k.BUMP_OUTPUTS), *shape))
 
 
-def _free_eval(theta: np.ndarray, q0: np.ndarray, v0: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+def free_eval(theta: np.ndarray, q0: np.ndarray, v0: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """Free response and three derivatives, shape ``(4, *broadcast shape)``."""
     theta, q0, v0, zeta = np.broadcast_arrays(theta, q0, v0, zeta)
     shape = theta.shape
@@ -218,7 +218,7 @@ def normalised_response(ratio: float, zeta: float, tau: np.ndarray) -> dict[str,
     if after.any():
         end = _bump_eval(np.array(1.0), r, z)
         z1, v1 = end[_BUMP_INDEX["z"]], end[_BUMP_INDEX["z_d"]]
-        f = _free_eval(TWO_PI * (tau[after] - 1.0) / r, z1, v1, z)
+        f = free_eval(TWO_PI * (tau[after] - 1.0) / r, z1, v1, z)
         out["x"][after] = out["z"][after] = f[0]
         out["x_d"][after] = out["z_d"][after] = f[1]
         out["x_dd"][after] = out["z_dd"][after] = f[2]
@@ -402,7 +402,7 @@ def _primary(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dict
     return result
 
 
-def _free_first_extremum(q0: np.ndarray, v0: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+def free_first_extremum(q0: np.ndarray, v0: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """``theta >= 0`` of the first stationary point of the free response (``inf`` if none).
 
     Underdamped: ``q' = exp(-zeta theta) (v0 cos(wd theta) - Q sin(wd theta))`` with
@@ -467,7 +467,7 @@ def _residual(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dic
         alpha, beta = QUANTITIES[q][2](zeta)
         q0 = alpha * z1 + beta * v1
         dq0 = alpha * v1 + beta * (-z1 - 2.0 * zeta * v1)
-        th1 = _free_first_extremum(q0, dq0, zeta)
+        th1 = free_first_extremum(q0, dq0, zeta)
         th2 = th1 + half
         # candidate angles: 0, th1 (if finite), th2 (underdamped only)
         ths = np.stack([np.zeros_like(q0), th1, th2])
@@ -475,7 +475,7 @@ def _residual(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dic
         finite = np.isfinite(ths[1:]) & ~und
         if finite.any():
             k, i = np.nonzero(finite)
-            vals[1 + k, i] = _free_eval(ths[1 + k, i], q0[i], dq0[i], zeta[i])[0]
+            vals[1 + k, i] = free_eval(ths[1 + k, i], q0[i], dq0[i], zeta[i])[0]
         # non-candidates: never chosen
         vmax_c = np.where(np.concatenate([np.ones((1, q0.size), bool), finite]), vals, -np.inf)
         vmin_c = np.where(np.concatenate([np.ones((1, q0.size), bool), finite]), vals, np.inf)

@@ -340,14 +340,18 @@ class Model:
     def check_stable(self, source: str = "model") -> None:
         """Raise :class:`ParameterError` unless every eigenvalue of ``A`` has ``Re < 0``.
 
+        A real part above ``-1e-12 |lambda|`` counts as zero (rounding of an undamped
+        mode), as in the exact engines.
+
         Parameters
         ----------
         source : str
             What to name in the message (a file, say).
         """
         lam = self.poles()
-        worst = lam[np.argmax(lam.real)]
-        if not worst.real < 0:
+        margin = lam.real + 1e-12 * np.maximum(np.abs(lam), 1e-300)
+        worst = lam[np.argmax(margin)]
+        if not margin.max() < 0:
             raise ParameterError(
                 f"{source}: the model is not stable: A has the eigenvalue {worst:.6g} with "
                 "real part >= 0 (every eigenvalue must have a negative real part)")
