@@ -359,7 +359,9 @@ class SegmentedSolution:
             if used > _GRID_BUDGET:
                 raise SimulationError(
                     f"the exact search needs more than {_GRID_BUDGET:,} grid samples after "
-                    "the passage: the response decays too slowly for its fastest mode")
+                    "the passage: the response decays too slowly (slowest decay "
+                    f"{float(np.min(-self.lam.real)):.3g} 1/s) for its fastest mode "
+                    f"({float(np.abs(self.lam).max()):.3g} rad/s)")
         out = []
         for jj in range(nj):
             out.append(Extremes(best["pmax"][:, jj], when["pmax"][:, jj], best["pmin"][:, jj],
@@ -396,7 +398,10 @@ class SegmentedSolution:
         if int(counts.sum()) > _GRID_BUDGET:
             raise SimulationError(
                 f"the exact search needs {int(counts.sum()):,} grid samples (limit "
-                f"{_GRID_BUDGET:,}): the passage is too long for the model's fastest mode")
+                f"{_GRID_BUDGET:,}): the passage (up to {float(np.max(hi - lo)):.3g} s at "
+                f"{float(self.speeds[p].min()):.3g} m/s) is too long for the model's fastest "
+                f"mode ({float(np.abs(self.lam).max()):.3g} rad/s); a higher speed or fewer "
+                "speeds at once")
         br = []
         for size in np.unique(counts):
             rows_all = np.flatnonzero(counts == size)
