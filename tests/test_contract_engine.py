@@ -590,3 +590,43 @@ def test_forced_response_converges_at_second_order_and_is_exact_on_corners():
     got = control.forced_response(sys, T=t, U=road_inputs(p, road, v, t)).outputs
     err = scaled_error(np.asarray(got), road_response(p.car(), road.profile(), v).evaluate(t))
     assert err.max() <= 1e-10, err
+
+
+@pytest.mark.parametrize("rate", [50.0, 1.0e9])
+def test_a_first_order_lag_of_any_speed_over_the_trapezoid(rate):
+    """``x' = -a (x - y)``: between corners ``x = y_k + s_k t - s_k/a + (x_k - y_k + s_k/a)
+    exp(-a t)``, written here; its peak against the engine's, including a mode a million
+    times faster than the passage (the grid resolves it only where it is alive)."""
+    import control
+
+    from suspension_ctrl.engine.response import road_response
+    from suspension_ctrl.models.from_control import from_control
+    from suspension_ctrl.roads.profiles import TrapezoidBump
+
+    bump, speed = TrapezoidBump(0.45, 0.06), 2.0
+    lag = from_control(control.ss([[-rate]], [[rate]], [[1.0]], [[0.0]], inputs="y",
+                                  outputs="x"))
+    tk, yk = bump.time_knots(speed)
+    slopes = np.append(np.diff(yk) / np.diff(tk), 0.0)
+    x_k, best, best_t = 0.0, 0.0, 0.0
+    for k in range(tk.size):
+        y0, s = yk[k], slopes[k]
+        c = x_k - y0 + s / rate
+        length = tk[k + 1] - tk[k] if k + 1 < tk.size else 40.0 / min(rate, 1e3)
+
+        def x(t, y0=y0, s=s, c=c):
+            return y0 + s * t - s / rate + c * math.exp(-rate * t)
+
+        # x' = s - a c e^(-a t) = 0 at t* = ln(a c / s) / a, where that lies inside
+        cands = [0.0, length]
+        if s != 0 and rate * c / s > 0:
+            t_star = math.log(rate * c / s) / rate
+            if 0 < t_star < length:
+                cands.append(t_star)
+        for t in cands:
+            if abs(x(t)) > abs(best):
+                best, best_t = x(t), tk[k] + t
+        x_k = x(length) if k + 1 < tk.size else x_k
+    ext = road_response(lag, bump, speed).extremes("x")
+    assert ext.peak == pytest.approx(abs(best), rel=1e-12)
+    assert ext.peak_time == pytest.approx(best_t, abs=1e-9)

@@ -18,8 +18,10 @@ defective. Each output is then
 
 whose slope and curvature are known in closed form. Extremes are every segment's ends
 (one-sided limits at each corner of the input) and every root of the slope, bracketed
-on a grid of 8 samples per period of the fastest of the modes and the input and
-refined by Newton's method with the exact curvature; a sample that is a discrete
+on a grid of 8 samples per period of the fastest of the input and the modes still
+alive (a mode whose part of every output has fallen below ``1e-14`` of its scale no
+longer sets the grid: a fast, well damped mode costs a few samples after each corner)
+and refined by Newton's method with the exact curvature; a sample that is a discrete
 extremum with no sign change beside it (two close roots in one interval) is refined by
 Newton from the sample. A bracket is refined only if its extremum could beat the
 sampled one (``|q''|`` is bounded). After the last piece starts the search runs in
@@ -317,8 +319,6 @@ class SegmentedSolution:
         js = np.asarray(list(outputs), int)
         nj = js.size
         npt, ng = self.n_points, self.n_segments
-        fastest = np.maximum(np.abs(self.lam).max(), np.abs(self.omega))  # (P,)
-        h = TWO_PI / (_SAMPLES_PER_PERIOD * fastest)
         self._best = {key: np.full((npt, nj), init) for key, init in
                       (("pmax", -np.inf), ("pmin", np.inf), ("rmax", -np.inf),
                        ("rmin", np.inf))}
@@ -334,11 +334,10 @@ class SegmentedSolution:
         tail_g = np.full(npt, ng - 1)
         (q,) = self.values(tail_p, tail_g, np.zeros(npt), js, (0,))
         merge("r", tail_p, self.t0[:, -1], q)
-        # the passage: grid over every finite segment
-        counts = np.ceil(self.length[fin_p, fin_g] / h[fin_p]).astype(int)
+        # the passage: grid over every finite segment, each cut where its fast modes die
         keep = self.length[fin_p, fin_g] > 0
-        self._search("p", fin_p[keep], fin_g[keep], np.zeros(keep.sum()),
-                     self.length[fin_p, fin_g][keep], counts[keep], js)
+        rp, rg, rlo, rhi, rcount = self._passage_pieces(fin_p[keep], fin_g[keep], js)
+        self._search("p", rp, rg, rlo, rhi, rcount, js)
         # after it: chunks until no later value can matter
         scale = np.maximum(np.maximum(np.abs(best["pmax"]), np.abs(best["pmin"])), 1e-300)
         lo = np.zeros(npt)
@@ -368,6 +367,54 @@ class SegmentedSolution:
                                 when["pmin"][:, jj], best["rmax"][:, jj], when["rmax"][:, jj],
                                 best["rmin"][:, jj], when["rmin"][:, jj]))
         return out
+
+    def _passage_pieces(self, p: np.ndarray, g: np.ndarray, js: np.ndarray):
+        """The finite segments ``(p, g)`` cut where their fastest modes die out.
+
+        A mode whose part of every output has fallen below ``1e-14`` of the output's
+        scale on the segment (``|M| exp(Re(lambda) s)``, from its start) changes no value
+        beyond rounding from then on, so past that time the grid resolves only the
+        modes still alive and the input (8 samples per period of the fastest). A fast,
+        well damped mode (a stiff actuator, say) then costs a few samples after each
+        corner instead of setting the grid of the whole passage.
+
+        Returns
+        -------
+        tuple of ndarray
+            Rows' points and segments, local ``lo`` and ``hi`` [s] and interval counts.
+        """
+        length = self.length[p, g]
+        om = np.abs(self.omega[p])
+        if not self.modal or p.size == 0:
+            fastest = np.maximum(np.abs(self.lam).max(), om)
+            counts = np.ceil(length / (TWO_PI / (_SAMPLES_PER_PERIOD * fastest)))
+            return p, g, np.zeros(p.size), length, counts.astype(int)
+        amp = np.abs(self.amp[p, g][:, js, :])  # (N, J, k)
+        scale = (np.abs(self.q0[p, g][:, js]) + np.abs(self.q1[p, g][:, js]) * length[:, None]
+                 + np.abs(self.ff[p, g][:, js]) + amp.sum(axis=2))
+        part = (amp / np.maximum(scale, 1e-300)[..., None]).max(axis=1)  # (N, k)
+        sigma = -self.lam_f.real
+        with np.errstate(divide="ignore"):
+            death = np.where(part > _SETTLE, np.log(part / _SETTLE) / sigma, 0.0)
+        speed = np.abs(self.lam_f)
+        order = np.argsort(-speed)  # fastest first
+        # cut times: where the fastest still-living mode dies, in the segment
+        cuts = np.sort(np.clip(death, 0.0, length[:, None]), axis=1)  # (N, k)
+        edges = np.concatenate([np.zeros((p.size, 1)), cuts, length[:, None]], axis=1)
+        rows, los, his, counts = [], [], [], []
+        for i in range(edges.shape[1] - 1):
+            lo, hi = edges[:, i], edges[:, i + 1]
+            alive = death > lo[:, None] + 0.5 * (hi - lo)[:, None]  # (N, k) on this piece
+            fast = np.where(alive[:, order], speed[order][None, :], 0.0).max(axis=1)
+            fastest = np.maximum(fast, om)  # 0: the outputs are linear in time here
+            use = (hi > lo) | ((i == 0) & (length == 0))
+            rows.append(np.flatnonzero(use))
+            los.append(lo[use])
+            his.append(hi[use])
+            counts.append(np.ceil((hi - lo)[use] * _SAMPLES_PER_PERIOD * fastest[use] / TWO_PI))
+        idx = np.concatenate(rows)
+        return (p[idx], g[idx], np.concatenate(los), np.concatenate(his),
+                np.maximum(np.concatenate(counts), 1).astype(int))
 
     def _tail_step(self, p: np.ndarray, g: np.ndarray, js: np.ndarray, s: np.ndarray,
                    scale: np.ndarray) -> np.ndarray:
