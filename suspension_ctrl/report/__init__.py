@@ -54,9 +54,10 @@ def build(output: Path) -> Path:
         "Exact results for the base-excited SDOF and the quarter car over a versed-sine "
         "bump (reference chapters 2-3), with bi-state dampers (chapter 5) and the limit no "
         "damper can beat, the measured ride over a hump (section 3.5) and the half car "
-        "that couples its two quarter cars. Normalisation: `r = w/wn = tn/tp`, accelerations over "
-        "`wn^2 hb`, displacements over `hb`, time over `tp`. Peaks are maxima over all "
-        "time from the extrema of the closed form, never read off a time grid.\n"
+        "that couples its two quarter cars. Normalisation: `r = w/wn = tn/tp`, "
+        "accelerations over `wn^2 hb`, displacements over `hb`, time over `tp`. Peaks are "
+        "maxima over all time from the extrema of the exact solution, never read off a "
+        "time grid.\n"
     )
     rep.parts += body.parts
     rep.claims = body.claims
