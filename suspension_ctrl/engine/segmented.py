@@ -203,32 +203,22 @@ class SegmentedSolution:
         list of ndarray
             One per order, shape ``(N, len(js))``.
         """
-        om = self.omega[p][:, None]
-        e_in = self.ff[p, g][:, js] * np.exp(1j * om * s[:, None])
+        q0, q1, ff = (x[p, g][:, js] for x in (self.q0, self.q1, self.ff))
+        om, ss = self.omega[p][:, None], s[:, None]
         out = []
         if self.modal:
-            e = np.exp(self.lam_f[None, :] * s[:, None])  # (N, k)
+            e = np.exp(self.lam_f[None, :] * ss)  # (N, k)
             amp = self.amp[p, g][:, js, :]
             for k in orders:
-                val = np.einsum("Nn,Njn->Nj", e * self.lam_f**k, amp).real
-                val = val + (e_in * (1j * om) ** k).real
-                if k == 0:
-                    val = val + self.q0[p, g][:, js] + self.q1[p, g][:, js] * s[:, None]
-                elif k == 1:
-                    val = val + self.q1[p, g][:, js]
-                out.append(val)
+                free = np.einsum("Nn,Njn->Nj", e * self.lam_f**k, amp).real
+                out.append(free + _particular(q0, q1, ff, om, ss, k))
             return out
         cj = self.c[js]
         for k in orders:
             free = np.stack([np.linalg.matrix_power(self.a, k) @ expm(self.a * si) @ wi
                              for si, wi in zip(s, self.w[p, g], strict=True)]) if s.size else (
                 np.zeros((0, self.a.shape[0])))
-            val = free @ cj.T + (e_in * (1j * om) ** k).real
-            if k == 0:
-                val = val + self.q0[p, g][:, js] + self.q1[p, g][:, js] * s[:, None]
-            elif k == 1:
-                val = val + self.q1[p, g][:, js]
-            out.append(val)
+            out.append(free @ cj.T + _particular(q0, q1, ff, om, ss, k))
         return out
 
     def grid_values(self, p: np.ndarray, g: np.ndarray, s: np.ndarray,
@@ -278,13 +268,7 @@ class SegmentedSolution:
         om = self.omega[point]
         xp = self.alpha[point, seg] + self.beta[point, seg] * s[:, None] + (
             self.xx[point, seg] * np.exp(1j * om * s)[:, None]).real
-        if self.modal:
-            z = self.w[point, seg].astype(complex) @ self.vinv.T
-            free = ((np.exp(self.lam[None, :] * s[:, None]) * z) @ self.vec.T).real
-        else:
-            free = np.stack([expm(self.a * si) @ wi for si, wi in
-                             zip(s, self.w[point, seg], strict=True)]) if s.size else xp * 0
-        x = xp + free
+        x = xp + (self._free(s, self.w[point, seg]) if s.size else 0.0)
         x[t < 0] = 0.0
         return x.T
 
@@ -542,19 +526,12 @@ class SegmentedSolution:
                     full.append(v[0, 0])
                 out.append(np.array(full))
             return out
+        q0, q1, ff = (x[p, g, j] for x in (self.q0, self.q1, self.ff))
         om = self.omega[p]
-        e_in = self.ff[p, g, j] * np.exp(1j * om * s)
         e = np.exp(self.lam_f[None, :] * s[:, None])
-        amp = self.amp[p, g, j]  # (N, n)
-        out = []
-        for k in orders:
-            val = ((e * self.lam_f**k) * amp).sum(axis=1).real + (e_in * (1j * om) ** k).real
-            if k == 0:
-                val = val + self.q0[p, g, j] + self.q1[p, g, j] * s
-            elif k == 1:
-                val = val + self.q1[p, g, j]
-            out.append(val)
-        return out
+        amp = self.amp[p, g, j]  # (N, k)
+        return [((e * self.lam_f**k) * amp).sum(axis=1).real
+                + _particular(q0, q1, ff, om, s, k) for k in orders]
 
     def _merge_items(self, phase: str, p: np.ndarray, g: np.ndarray, jj: np.ndarray,
                      s: np.ndarray, js: np.ndarray) -> None:
@@ -580,6 +557,17 @@ class SegmentedSolution:
             hit = (v == top[idx]) & ((v > cur[idx]) if larger else (v < cur[idx]))
             cur[idx[hit]] = v[hit]
             tim[idx[hit]] = tv[hit]
+
+
+def _particular(q0: np.ndarray, q1: np.ndarray, ff: np.ndarray, om: np.ndarray,
+                s: np.ndarray, k: int) -> np.ndarray:
+    """Derivative ``k`` of the particular part ``q0 + q1 s + Re(F exp(i omega s))``."""
+    val = (ff * np.exp(1j * om * s) * (1j * om) ** k).real
+    if k == 0:
+        return val + q0 + q1 * s
+    if k == 1:
+        return val + q1
+    return val
 
 
 def check_model_road(model: Model, road: object) -> None:
