@@ -304,8 +304,7 @@ _DAMPING_KEYS = {("sdof", "suspension"): "damping",
 def _check_damped(r: _Reader, kind: str, model: Model) -> None:
     """A vehicle whose model is not stable because a damper's (nominal) coefficient is
     zero: name that key."""
-    lam = model.poles()
-    if np.all(lam.real < -1e-12 * np.maximum(np.abs(lam), 1e-300)):
+    if model.is_stable():
         return
     for port in model.dampers:
         if port.coefficient == 0.0:

@@ -337,6 +337,14 @@ class Model:
         """Eigenvalues of ``A`` [1/s]."""
         return np.linalg.eigvals(self.a)
 
+    def _stability_margins(self) -> tuple[np.ndarray, np.ndarray]:
+        lam = self.poles()
+        return lam, lam.real + 1e-12 * np.maximum(np.abs(lam), 1e-300)
+
+    def is_stable(self) -> bool:
+        """Every eigenvalue of ``A`` has ``Re < -1e-12 |lambda|`` (the engines' test)."""
+        return bool(self._stability_margins()[1].max() < 0)
+
     def check_stable(self, source: str = "model") -> None:
         """Raise :class:`ParameterError` unless every eigenvalue of ``A`` has ``Re < 0``.
 
@@ -348,8 +356,7 @@ class Model:
         source : str
             What to name in the message (a file, say).
         """
-        lam = self.poles()
-        margin = lam.real + 1e-12 * np.maximum(np.abs(lam), 1e-300)
+        lam, margin = self._stability_margins()
         worst = lam[np.argmax(margin)]
         if not margin.max() < 0:
             raise ParameterError(
