@@ -67,19 +67,22 @@ A bad value prints one line ``suspension-ctrl: error: ...`` on stderr and exits 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import dataclasses
 import io
 import json
 import math
 import os
+import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any, NoReturn
 
 import numpy as np
 
 from suspension_ctrl.errors import ParameterError, SimulationError
+from suspension_ctrl.rows import Rows
 
 PROG = "suspension-ctrl"
 #: Largest number of values in one LIST.
@@ -135,6 +138,77 @@ def parse_list(name: str, text: str) -> np.ndarray:
         ) from None
 
 
+def _parallel_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--workers", default=None, metavar="N",
+                        help="solve the sweep on N local processes (default: in this one); "
+                        "the rows are the same")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="solve the sweep on a Dask cluster (needs the distributed "
+                        "extra: pip install 'suspension_ctrl[distributed]')")
+
+
+#: Seconds to wait for a Dask scheduler to answer.
+SCHEDULER_TIMEOUT = 5.0
+
+
+@contextlib.contextmanager
+def _executor(args: argparse.Namespace) -> Iterator[object]:
+    """The executor that ``--workers`` or ``--scheduler`` asks for (``None``: serial)."""
+    workers = getattr(args, "workers", None)
+    address = getattr(args, "scheduler", None)
+    if workers is not None and address is not None:
+        raise ParameterError("`--workers`, `--scheduler`: give one of them, not both")
+    if workers is not None:
+        text = workers.strip()
+        if not text.isdigit() or int(text) < 1:
+            raise ParameterError(f"`--workers`: must be an integer >= 1, got {workers!r}")
+        yield int(text)
+        return
+    if address is None:
+        yield None
+        return
+    if not re.fullmatch(r"(?:[a-z][a-z0-9+.-]*://)?\[?[A-Za-z0-9_.:-]+\]?:\d+", address):
+        raise ParameterError(
+            f"`--scheduler`: expected an address like tcp://HOST:PORT, got {address!r}")
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ParameterError(
+            "`--scheduler`: the Dask cluster needs dask.distributed, which is not installed; "
+            "install it with: pip install 'suspension_ctrl[distributed]'") from None
+    def unanswered(exc: BaseException) -> ParameterError:
+        if isinstance(exc, (OSError, TimeoutError)):
+            return ParameterError(f"`--scheduler`: no Dask scheduler answered at {address} "
+                                  f"within {SCHEDULER_TIMEOUT:g} s")
+        return ParameterError(f"`--scheduler`: the server at {address} did not answer as a "
+                              f"Dask scheduler ({type(exc).__name__})")
+
+    try:
+        _probe_scheduler(address)
+        client = Client(address, timeout=SCHEDULER_TIMEOUT, set_as_default=False)
+    except Exception as exc:  # refused, timed out, or not a Dask scheduler
+        raise unanswered(exc) from None
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def _probe_scheduler(address: str) -> None:
+    """Connect to a Dask scheduler and hang up; raises if nothing answers as one in time."""
+    import asyncio
+    import logging
+
+    from distributed.comm import connect
+
+    async def probe() -> None:
+        comm = await connect(address, timeout=SCHEDULER_TIMEOUT)
+        await comm.close()
+
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    asyncio.run(asyncio.wait_for(probe(), SCHEDULER_TIMEOUT + 1.0))
+
+
 def _build_parser() -> _Parser:
     parser = _Parser(prog=PROG, description="Exact shock response of vehicle suspensions.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -163,6 +237,7 @@ def _build_parser() -> _Parser:
     )
     sp.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table (main columns), csv or json (every key)")
+    _parallel_options(sp)
 
     pk = sub.add_parser("peaks", help="exact peaks of a model over a bump at given speeds")
     pk.add_argument("--model", default=None, metavar="MODEL.json",
@@ -181,6 +256,7 @@ def _build_parser() -> _Parser:
     pk.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
     pk.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table, csv or json")
+    _parallel_options(pk)
 
     fd = sub.add_parser("fit-damper", help="fit a piece-wise linear damper to rig records")
     fd.add_argument("records", nargs="+", metavar="RIG.csv",
@@ -234,7 +310,7 @@ def _build_parser() -> _Parser:
     return parser
 
 
-def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
+def _spectrum_rows(args: argparse.Namespace, executor: object) -> Rows | list[dict[str, Any]]:
     ratio = parse_list("--ratio", args.ratio)
     zeta = parse_list("--zeta", args.zeta)
     if args.alpha is not None and args.damper == "linear":
@@ -244,7 +320,7 @@ def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
     _check("--ratio", ratio, lambda a: a > 0, "> 0")
     _check("--zeta", zeta, lambda a: a >= 0, ">= 0")
     if args.damper != "linear":
-        return _bistate_rows(args, ratio, zeta)
+        return _bistate_rows(args, ratio, zeta, executor)
     if args.model == "quarter-car":
         if args.method != "exact":
             raise ParameterError(
@@ -256,56 +332,53 @@ def _spectrum_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
         k = 10.0 if args.stiffness_ratio is None else args.stiffness_ratio
         _check("--mass-ratio", np.array([m]), lambda a: a > 0, "> 0")
         _check("--stiffness-ratio", np.array([k]), lambda a: a > 0, "> 0")
-        return quarter_car_spectrum(ratio, zeta, mass_ratio=m, stiffness_ratio=k).records()
+        return quarter_car_spectrum(ratio, zeta, mass_ratio=m, stiffness_ratio=k).rows()
     for opt in ("--mass-ratio", "--stiffness-ratio"):
         if getattr(args, opt[2:].replace("-", "_")) is not None:
             raise ParameterError(f"`{opt}`: applies only to --model quarter-car")
+    from suspension_ctrl import sweep
+    from suspension_ctrl.analysis.spectra import (
+        MAIN_QUANTITIES,
+        sdof_spectrum_sweep,
+        spectrum_rows,
+    )
+
     if args.method == "exact":
-        from suspension_ctrl.analysis.spectra import shock_spectrum
+        points, res = sdof_spectrum_sweep(ratio, zeta, MAIN_QUANTITIES, executor=executor)
+    else:
+        from suspension_ctrl import validation as v
 
-        return shock_spectrum(ratio, zeta).records()
-    if args.method in ("short-bump", "long-bump"):
-        from suspension_ctrl.analysis.approximations import peaks
-
+        v.grid("ratio", ratio, v.positive)
+        v.grid("zeta", zeta, v.nonnegative)
         rr, zz = np.meshgrid(ratio, zeta, indexing="ij")
-        pk = peaks(rr, zz, args.method)
-        return [
-            {
-                "model": args.model,
-                "damper": args.damper,
-                "method": args.method,
-                "ratio": float(rr[i, j]),
-                "zeta": float(zz[i, j]),
-                "alpha": None,
-                **{f"peak_{q}": float(pk[q][i, j]) for q in pk},
-            }
-            for i in range(ratio.size)
-            for j in range(zeta.size)
-        ]
-    from suspension_ctrl.engine.stepping import rk4_thesis
+        points = {"ratio": rr.ravel(), "zeta": zz.ravel()}
+        if args.method in ("short-bump", "long-bump"):
+            from suspension_ctrl.analysis.approximations import approximate_kernel
 
-    rows = []
-    for r in ratio:
-        for z in zeta:
-            pk = rk4_thesis(float(r), float(z)).sampled_peaks()
-            rows.append(
-                {
-                    "model": args.model,
-                    "damper": args.damper,
-                    "method": args.method,
-                    "ratio": float(r),
-                    "zeta": float(z),
-                    "alpha": None,
-                    "peak_acceleration": pk["acceleration"],
-                    "peak_displacement": pk["displacement"],
-                    "peak_relative_displacement": pk["relative_displacement"],
-                }
-            )
-    return rows
+            res = sweep.run(approximate_kernel, points, seconds_per_point=1e-7,
+                            executor=executor, desc=f"{args.method} spectrum",
+                            method=args.method)
+        else:
+            from suspension_ctrl.engine.stepping import RK4_SECONDS_PER_POINT, rk4_thesis_kernel
+
+            res = sweep.run(rk4_thesis_kernel, points, seconds_per_point=RK4_SECONDS_PER_POINT,
+                            executor=executor, desc="rk4-thesis spectrum")
+    return spectrum_rows(points, _with_status(res), model=args.model, damper=args.damper,
+                         method=args.method)
 
 
-def _bistate_rows(args: argparse.Namespace, ratio: np.ndarray, zeta: np.ndarray
-                  ) -> list[dict[str, Any]]:
+def _with_status(res: Any) -> dict[str, Any]:
+    """A sweep's columns with its ``status`` and (where a point failed) ``message``."""
+    n = res.ok.size
+    cols = {k: res.columns.get(k, np.full(n, np.nan)) for k in res.columns}
+    cols["status"] = res.status.astype(object)
+    if not res.ok.all():
+        cols["message"] = res.message
+    return cols
+
+
+def _bistate_rows(args: argparse.Namespace, ratio: np.ndarray, zeta: np.ndarray,
+                  executor: object) -> Rows | list[dict[str, Any]]:
     if args.alpha is None:
         raise ParameterError(f"`--alpha`: required with --damper {args.damper}")
     alpha = parse_list("--alpha", args.alpha)
@@ -347,7 +420,7 @@ def _bistate_rows(args: argparse.Namespace, ratio: np.ndarray, zeta: np.ndarray
         _check("--mass-ratio", np.array([kw["mass_ratio"]]), lambda a: a > 0, "> 0")
         _check("--stiffness-ratio", np.array([kw["stiffness_ratio"]]), lambda a: a > 0, "> 0")
     return hybrid.bistate_spectrum(ratio, zeta, alpha, damper=args.damper, model=args.model,
-                                   **kw).records()
+                                   **kw).rows()
 
 
 def _fit_damper(args: argparse.Namespace) -> dict[str, Any]:
@@ -450,7 +523,7 @@ def _check(name: str, arr: np.ndarray, ok, rule: str) -> None:
         raise ParameterError(f"`{name}`: must be {rule}, got {bad[0]:g}")
 
 
-def _model_peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
+def _model_peaks_rows(args: argparse.Namespace, executor: object) -> Rows:
     """``peaks --model MODEL.json --bump ...``: every output's exact peak and its time."""
     from suspension_ctrl.files import load_model
     from suspension_ctrl.roads.profiles import parse_bump
@@ -469,37 +542,37 @@ def _model_peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
     loaded = load_model(args.model)
     model = loaded.model
     if loaded.linear:
-        from suspension_ctrl.engine.response import peaks_over_speed
+        from suspension_ctrl.engine.response import peaks_sweep
 
-        found = peaks_over_speed(model, bump, speeds)
-        per_speed = [{o: (float(e.peak[i]), float(e.peak_time[i])) for o, e in found.items()}
-                     for i in range(speeds.size)]
+        speeds, res = peaks_sweep(model, bump, speeds, executor=executor)
     else:
-        from suspension_ctrl import hybrid
+        from suspension_ctrl.hybrid.study import bump_peaks_sweep
 
-        per_speed = []
-        for s in speeds:
-            res = hybrid.bump_response(model, loaded.dampers, bump, float(s))
-            per_speed.append({o: (float(res.peaks[o]), float(res.peak_times[o]))
-                              for o in model.outputs})
-    rows = []
-    for s, found in zip(speeds, per_speed, strict=True):
-        row: dict[str, Any] = {"speed": float(s)}
-        for o in model.outputs:
-            value, when = found[o]
-            row[f"peak_{o}"] = value
-            row[f"peak_time_{o}"] = when if math.isfinite(when) else None
-        rows.append(row)
-    return rows
+        speeds, res = bump_peaks_sweep(model, loaded.dampers, bump, speeds, executor=executor)
+    cols = _with_status(res)
+    out: dict[str, Any] = {"speed": speeds}
+    for o in model.outputs:
+        out[f"peak_{o}"] = cols[f"peak_{o}"]
+        out[f"peak_time_{o}"] = cols[f"peak_time_{o}"]
+    out["status"] = cols["status"]
+    if "message" in cols:
+        out["message"] = cols["message"]
+    return _status_rows(out, speeds.size)
 
 
-def _peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
-    from suspension_ctrl.analysis.spectra import peaks_vs_speed
+def _status_rows(columns: dict[str, Any], n: int) -> Rows:
+    if "message" in columns:
+        columns["message"] = np.array([m or None for m in columns["message"]], dtype=object)
+    return Rows(columns, n, optional=("message",))
+
+
+def _peaks_rows(args: argparse.Namespace, executor: object) -> Rows:
+    from suspension_ctrl.analysis.spectra import sdof_speed_sweep
     from suspension_ctrl.models.sdof import SDOF
     from suspension_ctrl.roads.profiles import VersedSineBump
 
     if args.model is not None:
-        return _model_peaks_rows(args)
+        return _model_peaks_rows(args, executor)
     missing = [f"--{o}" for o in ("mass", "stiffness", "damping", "height", "length")
                if getattr(args, o) is None]
     if missing:
@@ -515,20 +588,21 @@ def _peaks_rows(args: argparse.Namespace) -> list[dict[str, Any]]:
     bump = VersedSineBump(height=args.height, length=args.length)
     speeds = parse_list("--speed", args.speed)
     _check("--speed", speeds, lambda a: a > 0, "> 0")
-    ds = peaks_vs_speed(system, bump, speeds)
-    rows = []
-    for i, s in enumerate(ds["speed"].values):
-        row: dict[str, Any] = {
-            "speed": float(s),
-            "ratio": float(ds["ratio"].values[i]),
-            "zeta": system.zeta,
-            "natural_frequency_hz": system.fn,
-        }
-        for name in ds.data_vars:
-            value = float(ds[name].values[i])
-            row[str(name)] = value if math.isfinite(value) else None  # undamped: no time
-        rows.append(row)
-    return rows
+    from suspension_ctrl import validation as v
+
+    speeds = v.grid("speed", speeds, v.positive)
+    ratio, cols = sdof_speed_sweep(system, bump, speeds, executor=executor)
+    out: dict[str, Any] = {"speed": speeds, "ratio": ratio, "zeta": system.zeta,
+                           "natural_frequency_hz": system.fn}
+    for q in ("acceleration", "displacement", "relative_displacement", "relative_velocity"):
+        out[f"peak_{q}"] = cols[f"peak_{q}"]
+        out[f"peak_time_{q}"] = cols[f"peak_time_{q}"]
+    out["status"] = "ok"
+    return Rows(out, speeds.size)
+
+
+#: Keys the table format leaves out (the json and csv formats have every key).
+_TABLE_SKIP = ("primary_", "residual_", "peak_time_")
 
 
 def _format(rows: list[dict[str, Any]], fmt: str) -> str:
@@ -543,7 +617,7 @@ def _format(rows: list[dict[str, Any]], fmt: str) -> str:
             writer.writerow({k: "" if v is None else v for k, v in row.items()})
         return buf.getvalue().rstrip("\n")
     # table: the main columns only, aligned
-    main = [k for k in keys if not k.startswith(("primary_", "residual_", "peak_time_"))]
+    main = [k for k in keys if not k.startswith(_TABLE_SKIP)]
     cells = [[_cell(row[k]) for k in main] for row in rows]
     widths = [max(len(k), *(len(c[i]) for c in cells)) for i, k in enumerate(main)]
     lines = ["  ".join(k.rjust(w) for k, w in zip(main, widths, strict=True))]
@@ -560,31 +634,46 @@ def _cell(value: Any) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    0 when every point was solved, 1 when some failed (they are in the output, with
+    ``"status": "failed"`` and their ``"message"``), 2 for bad input.
+    """
     parser = _build_parser()
+    failed = False
     try:
         args = parser.parse_args(argv)
-        if args.command == "spectrum":
-            rows = _spectrum_rows(args)
-        elif args.command == "limit":
-            row = _limit_rows(args)
-            rows = [row]
-        elif args.command == "fit-damper":
-            row = _fit_damper(args)
-            rows = [{k: " ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in val)
-                     if isinstance(val, list) else val
-                     for k, val in row.items() if not isinstance(val, dict)}]
-        elif args.command == "fit-ride":
-            row = _fit_ride(args)
-            rows = _ride_rows(row)
+        if args.command in ("spectrum", "peaks"):
+            with _executor(args) as executor:
+                if args.command == "spectrum":
+                    rows = _spectrum_rows(args, executor)
+                else:
+                    rows = _peaks_rows(args, executor)
+            if isinstance(rows, Rows):
+                status = rows.columns.get("status")
+                failed = isinstance(status, np.ndarray) and bool(np.any(status != "ok"))
+                text = rows.format(args.format, _TABLE_SKIP)
+            else:
+                text = _format(rows, args.format)
         else:
-            rows = _peaks_rows(args)
-        if args.command in ("limit", "fit-damper", "fit-ride") and args.format == "json":
-            text = json.dumps(row, indent=2, allow_nan=False)
-        else:
-            text = _format(rows, args.format)
-            if args.command == "fit-ride" and args.format == "table":
-                text += "\n\n" + _format(_ride_fit_rows(row), "table")
+            if args.command == "limit":
+                row = _limit_rows(args)
+                rows = [row]
+            elif args.command == "fit-damper":
+                row = _fit_damper(args)
+                rows = [{k: " ".join(f"{x:g}" if isinstance(x, float) else str(x)
+                                     for x in val)
+                         if isinstance(val, list) else val
+                         for k, val in row.items() if not isinstance(val, dict)}]
+            else:
+                row = _fit_ride(args)
+                rows = _ride_rows(row)
+            if args.format == "json":
+                text = json.dumps(row, indent=2, allow_nan=False)
+            else:
+                text = _format(rows, args.format)
+                if args.command == "fit-ride" and args.format == "table":
+                    text += "\n\n" + _format(_ride_fit_rows(row), "table")
     except (_UsageError, ParameterError, SimulationError, ArithmeticError) as exc:
         msg = str(exc).replace("\n", " ")
         print(f"{PROG}: error: {msg}", file=sys.stderr)
@@ -595,4 +684,4 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. piped into `head`: the reader has what it wanted
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-    return 0
+    return 1 if failed else 0

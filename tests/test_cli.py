@@ -111,7 +111,6 @@ def test_peaks_command_physical_units(capsys):
         (["spectrum", "--ratio", "0:10:3", "--zeta", "0.3"], "log-spaced"),
         (["spectrum", "--ratio", "1", "--zeta", "0.3", "--model", "bus"], "--model"),
         (["spectrum", "--ratio", "1", "--zeta", "0.3", "--alpha", "0.5"], "--alpha"),
-        (["spectrum", "--ratio", "0.1", "--zeta", "0", "--method", "rk4-thesis"], "unstable"),
         (["spectrum", "--zeta", "0.3"], "--ratio"),
         (["peaks", "--mass", "-1", "--stiffness", "1", "--damping", "1", "--height", "1",
           "--length", "1", "--speed", "1"], "`--mass`: must be > 0, got -1"),

@@ -57,7 +57,7 @@ def test_sdof_file_rows_are_the_reference_peaks(capsys, tmp_path):
     wn, zeta = math.sqrt(k / m), c / (2 * math.sqrt(k * m))
     assert [r["speed"] for r in rows] == [2.0, 9.0]
     for row in rows:
-        assert set(row) == {"speed", *(f"peak_{q}" for q in SDOF_KEYS),
+        assert set(row) == {"speed", "status", *(f"peak_{q}" for q in SDOF_KEYS),
                             *(f"peak_time_{q}" for q in SDOF_KEYS)}
         r = 2 * math.pi * row["speed"] / length / wn
         scale = {"acceleration": wn**2 * height, "displacement": height,
@@ -132,7 +132,7 @@ def test_half_car_file_at_dynamic_index_one_is_two_quarter_cars(capsys, tmp_path
     front = peaks(capsys, write(tmp_path, qf, "f.json"), bump, speeds)
     back = peaks(capsys, write(tmp_path, qr, "r.json"), bump, speeds)
     for row, f, r in zip(rows, front, back, strict=True):
-        assert set(row) == {"speed", *(f"peak_{q}" for q in HC_KEYS),
+        assert set(row) == {"speed", "status", *(f"peak_{q}" for q in HC_KEYS),
                             *(f"peak_time_{q}" for q in HC_KEYS)}
         delay = (a + b) / row["speed"]
         for side, qc, lag in (("front", f, 0.0), ("rear", r, delay)):
@@ -154,7 +154,7 @@ def test_state_space_file_is_the_quarter_car(capsys, tmp_path):
           "D": [[0]], "inputs": [{"wheel": 0, "signal": "displacement"}],
           "wheel_positions": [0.0], "outputs": ["acc"]}
     rows = peaks(capsys, write(tmp_path, ss), "trapezoid:0.45:0.06", "3")
-    assert set(rows[0]) == {"speed", "peak_acc", "peak_time_acc"}
+    assert set(rows[0]) == {"speed", "peak_acc", "peak_time_acc", "status"}
     want = _qc_reference(0.45, 0.06, 3.0)["body_acceleration"]
     assert rows[0]["peak_acc"] == pytest.approx(want, rel=1e-8)
 
@@ -234,7 +234,9 @@ def test_a_damper_form_that_is_linear_gives_the_linear_rows(capsys, tmp_path, fo
         for a, b in zip(lin, got, strict=True):
             assert set(a) == set(b)
             for key in a:
-                if key.startswith("peak_time_"):
+                if key == "status":
+                    assert a[key] == b[key] == "ok"
+                elif key.startswith("peak_time_"):
                     assert b[key] == pytest.approx(a[key], abs=1e-7), key
                 else:
                     assert b[key] == pytest.approx(a[key], rel=1e-8), key
@@ -261,6 +263,7 @@ def test_the_sdof_options_form_with_no_damping_gives_null_times(capsys):
     r = 2 * math.pi * 5.0 / 0.5 / wn
     want = reference.peak("displacement", r, 0.0) * 0.05
     assert row["peak_displacement"] == pytest.approx(want, rel=1e-8)
+    assert row.pop("status") == "ok"
     assert all(v is None or math.isfinite(v) for v in row.values())
     code, out, err = run(capsys, *args, "--format", "csv")
     assert code == 0 and "nan" not in out

@@ -305,6 +305,11 @@ def peaks(
     raise ParameterError(f"`method`: must be short-bump or long-bump, got {method!r}")
 
 
+def approximate_kernel(ratio: np.ndarray, zeta: np.ndarray, method: str) -> dict[str, np.ndarray]:
+    """Sweep kernel: :func:`peaks` by ``method`` as ``peak_<q>`` columns."""
+    return {f"peak_{q}": np.asarray(val, float) for q, val in peaks(ratio, zeta, method).items()}
+
+
 #: All laws of the peak acceleration, by name.
 LAWS = {
     **{f"short/{k}": (lambda r, z, k=k: short_bump_peak_acceleration(r, z, k)) for k in SHORT_LAWS},

@@ -9,17 +9,19 @@ over ``tp``.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from suspension_ctrl import sweep
 from suspension_ctrl import validation as v
 from suspension_ctrl.engine import closed_form
+from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.models.sdof import SDOF
 from suspension_ctrl.roads.profiles import VersedSineBump
+from suspension_ctrl.rows import Rows
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -38,6 +40,112 @@ UNITS = {
     "transmitted_force": "F/(k hb)",
 }
 SPECTRUM_QUANTITIES = ("acceleration", "displacement", "relative_displacement", "relative_velocity")
+#: Quantities of a spectrum's rows by default.
+MAIN_QUANTITIES = ("acceleration", "displacement", "relative_displacement")
+#: Parts of each quantity in a spectrum's rows, after the peaks.
+ROW_PARTS = ("primary", "residual", "peak_time", "primary_time", "residual_time")
+#: Typical cost of one SDOF spectrum point [s] (sets the sweep's chunk size).
+SDOF_SECONDS_PER_POINT = 5e-6
+
+
+def spectrum_rows(
+    points: dict[str, np.ndarray],
+    columns: dict[str, np.ndarray],
+    *,
+    model: str,
+    damper: str,
+    method: str,
+    fixed: dict[str, float] | None = None,
+    main: Sequence[str] | None = None,
+) -> Rows:
+    """A spectrum's rows (the command line's keys) from its columns.
+
+    Parameters
+    ----------
+    points : dict of str to ndarray
+        ``ratio``, ``zeta`` and, for bi-state dampers, ``alpha`` of each point (1-D).
+    columns : dict of str to ndarray
+        ``peak_<q>``, ``primary_<q>``, ... of each point (1-D); ``status`` and
+        ``message`` when points may have failed.
+    model, damper, method : str
+        Written in every row.
+    fixed : dict of str to float
+        Parameters shared by every point (the quarter car's ``mass_ratio``, ...).
+    main : sequence of str
+        The quantities of the rows (default :data:`MAIN_QUANTITIES`).
+    """
+    n = points["ratio"].size
+    main = [q for q in (MAIN_QUANTITIES if main is None else main) if f"peak_{q}" in columns]
+    keys = [f"peak_{q}" for q in main]
+    if "min_tyre_force" in columns:
+        keys.append("min_tyre_force")
+    keys += [f"{part}_{q}" for q in main for part in ROW_PARTS if f"{part}_{q}" in columns]
+    if "switches_on_bump" in columns:
+        keys.append("switches_on_bump")
+    out: dict[str, Any] = {"model": model, "damper": damper, "method": method,
+                           "ratio": points["ratio"], "zeta": points["zeta"],
+                           "alpha": points.get("alpha"), **(fixed or {})}
+    for k in keys:
+        out[k] = columns[k]
+    status = columns.get("status")
+    out["status"] = "ok" if status is None else np.asarray(status, dtype=object)
+    message = columns.get("message")
+    if message is not None:
+        out["message"] = np.array([m or None for m in message], dtype=object)
+    return Rows(out, n, optional=("message",))
+
+
+def status_variables(res: sweep.SweepResult, shape: tuple[int, ...],
+                     dims: tuple[str, ...]) -> dict[str, tuple]:
+    """``status`` and ``message`` data variables when some point of a sweep failed."""
+    if res.ok.all():
+        return {}
+    return {"status": (dims, res.status.astype(object).reshape(shape)),
+            "message": (dims, res.message.reshape(shape))}
+
+
+def sdof_spectrum_kernel(ratio: np.ndarray, zeta: np.ndarray,
+                         quantities: Sequence[str]) -> dict[str, np.ndarray]:
+    """Sweep kernel: the SDOF spectrum's columns at points ``(ratio[i], zeta[i])``."""
+    out = {}
+    for q, p in closed_form.normalised_peaks(ratio, zeta, quantities).items():
+        out[f"peak_{q}"] = p.peak
+        out[f"primary_{q}"] = p.primary
+        out[f"residual_{q}"] = p.residual
+        out[f"peak_time_{q}"] = p.peak_time
+        out[f"primary_time_{q}"] = p.primary_time
+        out[f"residual_time_{q}"] = p.residual_time
+    return out
+
+
+def sdof_spectrum_sweep(
+    ratio: Sequence[float] | np.ndarray | float,
+    zeta: Sequence[float] | np.ndarray | float,
+    quantities: Sequence[str] = SPECTRUM_QUANTITIES,
+    *,
+    executor: object = None,
+    progress: bool | None = None,
+) -> tuple[dict[str, np.ndarray], sweep.SweepResult]:
+    """The SDOF spectrum's points (``ratio`` x ``zeta``, ratio-major) and their columns.
+
+    The columns of :func:`sdof_spectrum_kernel`, without the labelled dataset of
+    :func:`shock_spectrum`; ``executor`` and ``progress`` as in
+    :func:`suspension_ctrl.sweep.run`.
+    """
+    r = v.grid("ratio", ratio, v.positive)
+    z = v.grid("zeta", zeta, v.nonnegative)
+    v.within("ratio", r, closed_form.RATIO_MIN, closed_form.RATIO_MAX)
+    v.within("zeta", z, 0.0, closed_form.ZETA_MAX)
+    for q in quantities:
+        if q not in closed_form.QUANTITIES:
+            raise ParameterError(f"`quantities`: unknown quantity {q!r}; choose from "
+                                 f"{', '.join(closed_form.QUANTITIES)}")
+    rr, zz = np.meshgrid(r, z, indexing="ij")
+    points = {"ratio": rr.ravel(), "zeta": zz.ravel()}
+    res = sweep.run(sdof_spectrum_kernel, points, seconds_per_point=SDOF_SECONDS_PER_POINT,
+                    executor=executor, progress=progress, desc="SDOF spectrum",
+                    quantities=tuple(quantities))
+    return points, res
 
 
 @dataclass(frozen=True)
@@ -81,40 +189,20 @@ class ShockSpectrum:
 
         Non-finite values (the residual times of an undamped model) become ``None``.
         """
+        return self.rows().records()
+
+    def rows(self) -> Rows:
+        """The command line's rows, as columns (:class:`~suspension_ctrl.rows.Rows`)."""
         ds = self.dataset
-        main = [q for q in ds.attrs.get("main", ["acceleration", "displacement",
-                                                 "relative_displacement"])
-                if f"peak_{q}" in ds]
-        keys = [f"peak_{q}" for q in main]
-        if "min_tyre_force" in ds:
-            keys.append("min_tyre_force")
-        for q in main:
-            keys += [f"{part}_{q}" for part in ("primary", "residual", "peak_time",
-                                                "primary_time", "residual_time")
-                     if f"{part}_{q}" in ds]
-        if "switches_on_bump" in ds:
-            keys.append("switches_on_bump")
         dims = [d for d in ("ratio", "zeta", "alpha") if d in ds.dims]
-        columns = {k: ds[k].transpose(*dims).values for k in keys}
+        grids = np.meshgrid(*(ds[d].values for d in dims), indexing="ij")
+        points = {d: g.ravel() for d, g in zip(dims, grids, strict=True)}
+        columns = {str(k): ds[k].transpose(*dims).values.ravel() for k in ds.data_vars
+                   if set(ds[k].dims) == set(dims)}
         fixed = {k: float(val) for k, val in ds.attrs.items()
                  if k in ("mass_ratio", "stiffness_ratio")}
-        coords = {d: ds[d].values for d in dims}
-        rows = []
-        for idx in np.ndindex(*(coords[d].size for d in dims)):
-            at = {d: float(coords[d][i]) for d, i in zip(dims, idx, strict=True)}
-            row: dict[str, Any] = {
-                "model": self.model, "damper": self.damper, "method": self.method,
-                "ratio": at["ratio"], "zeta": at["zeta"], "alpha": at.get("alpha"), **fixed,
-            }
-            for k in keys:
-                val = columns[k][idx]
-                if k == "switches_on_bump":
-                    row[k] = int(val)
-                    continue
-                val = float(val)
-                row[k] = val if math.isfinite(val) else None
-            rows.append(row)
-        return rows
+        return spectrum_rows(points, columns, model=self.model, damper=self.damper,
+                             method=self.method, fixed=fixed, main=ds.attrs.get("main"))
 
     def plot(
         self,
@@ -138,6 +226,9 @@ def shock_spectrum(
     ratio: Sequence[float] | np.ndarray | float,
     zeta: Sequence[float] | np.ndarray | float,
     quantities: Sequence[str] = SPECTRUM_QUANTITIES,
+    *,
+    executor: object = None,
+    progress: bool | None = None,
 ) -> ShockSpectrum:
     """Exact shock response spectrum over the grid ``ratio x zeta``.
 
@@ -149,6 +240,14 @@ def shock_spectrum(
         Damping ratios [-], each >= 0 (1-D).
     quantities : sequence of str
         Quantities to compute (see :data:`suspension_ctrl.engine.closed_form.QUANTITIES`).
+    executor : None, int or executor
+        Where the points are solved: ``None`` in this process, an int ``N`` on ``N``
+        local processes, or any ``concurrent.futures`` executor or
+        ``dask.distributed.Client`` (:func:`suspension_ctrl.sweep.run`). Every executor
+        gives the same result, bit for bit.
+    progress : bool or None
+        Progress bar on stderr: ``None`` (default) when stderr is a terminal and the
+        sweep takes more than 2 s.
 
     Returns
     -------
@@ -163,32 +262,36 @@ def shock_spectrum(
     """
     import xarray as xr
 
+    quantities = list(dict.fromkeys([*quantities, "relative_displacement", "relative_velocity"]))
     r = v.grid("ratio", ratio, v.positive)
     z = v.grid("zeta", zeta, v.nonnegative)
-    quantities = list(dict.fromkeys([*quantities, "relative_displacement", "relative_velocity"]))
-    rr, zz = np.meshgrid(r, z, indexing="ij")
-    peaks = closed_form.normalised_peaks(rr, zz, quantities)
+    points, res = sdof_spectrum_sweep(r, z, quantities, executor=executor, progress=progress)
+    shape = (r.size, z.size)
+    zz = points["zeta"].reshape(shape)
     data = {}
-    for q, p in peaks.items():
+    for q in quantities:
         attrs = {"units": UNITS[q]}
-        data[f"peak_{q}"] = (("ratio", "zeta"), p.peak, {**attrs, "long_name": f"peak {q}"})
-        data[f"primary_{q}"] = (("ratio", "zeta"), p.primary, attrs)
-        data[f"residual_{q}"] = (("ratio", "zeta"), p.residual, attrs)
-        for name, t in (("peak_time", p.peak_time), ("primary_time", p.primary_time),
-                        ("residual_time", p.residual_time)):
-            data[f"{name}_{q}"] = (("ratio", "zeta"), t, {"units": "t/tp"})
+        col = {part: res.columns[f"{part}_{q}"].reshape(shape) for part in
+               ("peak", "primary", "residual", "peak_time", "primary_time", "residual_time")}
+        data[f"peak_{q}"] = (("ratio", "zeta"), col["peak"], {**attrs, "long_name": f"peak {q}"})
+        data[f"primary_{q}"] = (("ratio", "zeta"), col["primary"], attrs)
+        data[f"residual_{q}"] = (("ratio", "zeta"), col["residual"], attrs)
+        for name in ("peak_time", "primary_time", "residual_time"):
+            data[f"{name}_{q}"] = (("ratio", "zeta"), col[name], {"units": "t/tp"})
+    peak = {q: res.columns[f"peak_{q}"].reshape(shape) for q in quantities}
+    data.update(status_variables(res, shape, ("ratio", "zeta")))
     data["peak_spring_force"] = data["peak_relative_displacement"][:2] + (
         {"units": UNITS["spring_force"], "long_name": "peak spring force"},
     )
     data["peak_damper_force"] = (
         ("ratio", "zeta"),
-        2.0 * zz * peaks["relative_velocity"].peak,
+        2.0 * zz * peak["relative_velocity"],
         {"units": UNITS["damper_force"], "long_name": "peak damper force"},
     )
-    if "acceleration" in peaks:
+    if "acceleration" in peak:
         data["peak_transmitted_force"] = (
             ("ratio", "zeta"),
-            peaks["acceleration"].peak,
+            peak["acceleration"],
             {"units": UNITS["transmitted_force"], "long_name": "peak transmitted force"},
         )
     ds = xr.Dataset(
@@ -204,7 +307,8 @@ def shock_spectrum(
 
 
 def peaks_vs_speed(
-    system: object, bump: object, speed: Sequence[float] | np.ndarray | float
+    system: object, bump: object, speed: Sequence[float] | np.ndarray | float, *,
+    executor: object = None, progress: bool | None = None,
 ) -> xr.Dataset:
     """Exact peaks in physical units for a vehicle crossing ``bump`` at each ``speed``.
 
@@ -218,6 +322,10 @@ def peaks_vs_speed(
         The road [m].
     speed : array_like
         Vehicle speeds [m/s], each > 0.
+    executor : None, int or executor
+        As in :func:`suspension_ctrl.sweep.run`; every executor gives the same result.
+    progress : bool or None
+        Progress bar on stderr (default: when stderr is a terminal, after 2 s).
 
     Returns
     -------
@@ -231,13 +339,13 @@ def peaks_vs_speed(
     """
     speeds = v.grid("speed", speed, v.positive)
     if isinstance(system, SDOF) and isinstance(bump, VersedSineBump):
-        return _sdof_closed_form(system, bump, speeds)
+        return _sdof_closed_form(system, bump, speeds, executor, progress)
     from suspension_ctrl.engine.response import peaks_dataset
     from suspension_ctrl.models.contract import as_model
 
     model = as_model(system)
-    ds = peaks_dataset(model, bump, speeds)
-    ds = ds[[k for k in ds.data_vars if str(k).startswith("peak_")]]
+    ds = peaks_dataset(model, bump, speeds, executor=executor, progress=progress)
+    ds = ds[[k for k in ds.data_vars if str(k).startswith("peak_") or k in ("status", "message")]]
     coords = {}
     if model.reference_frequency is not None and hasattr(bump, "length"):
         w = 2.0 * np.pi * speeds / bump.length
@@ -248,24 +356,44 @@ def peaks_vs_speed(
     return ds.assign_coords(coords)
 
 
-def _sdof_closed_form(system: SDOF, bump: VersedSineBump, speeds: np.ndarray) -> xr.Dataset:
+def sdof_speed_sweep(system: SDOF, bump: VersedSineBump, speeds: np.ndarray, *,
+                     executor: object = None, progress: bool | None = None
+                     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Frequency ratios of an SDOF crossing the versed sine and its exact physical peaks.
+
+    Returns ``(ratio, columns)``: ``peak_<q>`` in SI units and ``peak_time_<q>`` [s]
+    for ``q`` in :data:`SPECTRUM_QUANTITIES`.
+    """
+    tp = bump.duration(speeds)
+    r = bump.frequency(speeds) / system.wn
+    points = {"ratio": r, "zeta": np.full_like(r, system.zeta)}
+    res = sweep.run(sdof_spectrum_kernel, points, seconds_per_point=SDOF_SECONDS_PER_POINT,
+                    executor=executor, progress=progress, desc="peaks over speed",
+                    quantities=SPECTRUM_QUANTITIES)
+    hb, wn = bump.height, system.wn
+    scale = {"acceleration": wn**2 * hb, "displacement": hb, "relative_displacement": hb,
+             "relative_velocity": wn * hb}
+    cols = {}
+    for q, k in scale.items():
+        cols[f"peak_{q}"] = k * res.columns[f"peak_{q}"]
+        cols[f"peak_time_{q}"] = res.columns[f"peak_time_{q}"] * tp
+    return r, cols
+
+
+def _sdof_closed_form(system: SDOF, bump: VersedSineBump, speeds: np.ndarray,
+                      executor: object, progress: bool | None) -> xr.Dataset:
     """:func:`peaks_vs_speed` of the SDOF over the versed sine, from the closed forms."""
     import xarray as xr
 
     tp = bump.duration(speeds)
-    r = bump.frequency(speeds) / system.wn
-    peaks = closed_form.normalised_peaks(r, np.full_like(r, system.zeta), SPECTRUM_QUANTITIES)
+    r, cols = sdof_speed_sweep(system, bump, speeds, executor=executor, progress=progress)
     hb, wn = bump.height, system.wn
-    scale = {
-        "acceleration": (wn**2 * hb, "m/s^2"),
-        "displacement": (hb, "m"),
-        "relative_displacement": (hb, "m"),
-        "relative_velocity": (wn * hb, "m/s"),
-    }
+    units = {"acceleration": "m/s^2", "displacement": "m", "relative_displacement": "m",
+             "relative_velocity": "m/s"}
     data = {}
-    for q, (k, unit) in scale.items():
-        data[f"peak_{q}"] = ("speed", k * peaks[q].peak, {"units": unit})
-        data[f"peak_time_{q}"] = ("speed", peaks[q].peak_time * tp, {"units": "s"})
+    for q, unit in units.items():
+        data[f"peak_{q}"] = ("speed", cols[f"peak_{q}"], {"units": unit})
+        data[f"peak_time_{q}"] = ("speed", cols[f"peak_time_{q}"], {"units": "s"})
     return xr.Dataset(
         data,
         coords={

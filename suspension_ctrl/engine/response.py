@@ -16,7 +16,9 @@ Two exact engines lie behind it:
   the trapezoid, sampled profiles): the segment-by-segment solution of
   :mod:`suspension_ctrl.engine.segmented`, with every wheel's breakpoints merged.
 
-:func:`peaks_over_speed` solves a whole sweep of speeds at once.
+:func:`peaks_over_speed` solves a whole sweep of speeds at once; :func:`peaks_sweep` and
+:func:`peaks_dataset` cut long sweeps into tasks for any executor
+(:mod:`suspension_ctrl.sweep`).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from suspension_ctrl import sweep
 from suspension_ctrl import validation as v
 from suspension_ctrl.engine import modal
 from suspension_ctrl.engine.extremes import Extremes
@@ -262,13 +265,75 @@ def peaks_over_speed(model: object, road: object, speed: Sequence[float],
     return dict(zip(names, sol.extremes(js), strict=True))
 
 
+#: Typical cost of one speed of :func:`peaks_over_speed` [s] (sets a sweep's chunk size).
+PEAKS_SECONDS_PER_POINT = 2.5e-4
+#: Columns of each output in :func:`peaks_kernel`'s result, by part of its extremes.
+PEAK_PARTS = ("peak", "peak_time", "primary", "residual", "primary_time", "residual_time")
+
+
+def extremes_columns(found: dict[str, Extremes]) -> dict[str, np.ndarray]:
+    """``peak_<o>``, ``peak_time_<o>``, ``primary_<o>``, ... of each output's extremes."""
+    out = {}
+    for o, e in found.items():
+        for part in PEAK_PARTS:
+            out[f"{part}_{o}"] = np.atleast_1d(np.asarray(getattr(e, part), float))
+    return out
+
+
+def peaks_kernel(speed: np.ndarray, model: Model, road: object,
+                 outputs: Sequence[str] | None = None) -> dict[str, np.ndarray]:
+    """Sweep kernel: :func:`peaks_over_speed` at ``speed`` as columns (:data:`PEAK_PARTS`)."""
+    return extremes_columns(peaks_over_speed(model, road, speed, outputs))
+
+
+def peaks_sweep(model: object, road: object, speed: Sequence[float] | np.ndarray,
+                outputs: Sequence[str] | None = None, *, executor: object = None,
+                progress: bool | None = None) -> tuple[np.ndarray, sweep.SweepResult]:
+    """:func:`peaks_over_speed` over many speeds, in tasks for any executor.
+
+    Parameters
+    ----------
+    model : Model, vehicle or python-control system
+        The suspension (SI).
+    road : VersedSineBump, TrapezoidBump or SampledProfile
+        The road [m].
+    speed : array_like
+        Forward speeds [m/s], each > 0 (1-D).
+    outputs : sequence of str, optional
+        Outputs (default: all).
+    executor : None, int or executor
+        As in :func:`suspension_ctrl.sweep.run`; every executor gives the same result.
+    progress : bool or None
+        Progress bar on stderr (default: when stderr is a terminal, after 2 s).
+
+    Returns
+    -------
+    tuple
+        The speeds [m/s] and the :class:`~suspension_ctrl.sweep.SweepResult` with the
+        columns of :func:`peaks_kernel` and each speed's status.
+    """
+    m = as_model(model)
+    check_model_road(m, road)
+    speeds = v.grid("speed", speed, v.positive)
+    names = list(m.outputs if outputs is None else outputs)
+    for o in names:
+        m.output_index(o)
+    res = sweep.run(peaks_kernel, {"speed": speeds}, seconds_per_point=PEAKS_SECONDS_PER_POINT,
+                    executor=executor, progress=progress, desc="peaks over speed",
+                    names=[f"{p}_{o}" for o in names for p in PEAK_PARTS],
+                    model=m, road=road, outputs=tuple(names))
+    return speeds, res
+
+
 def peaks_dataset(model: object, road: object, speed: Sequence[float],
-                  outputs: Sequence[str] | None = None) -> xr.Dataset:
+                  outputs: Sequence[str] | None = None, *, executor: object = None,
+                  progress: bool | None = None) -> xr.Dataset:
     """:func:`peaks_over_speed` as a labelled ``xarray.Dataset`` over ``speed`` [m/s].
 
     Variables ``peak_<output>``, ``peak_time_<output>``, ``primary_<output>``,
     ``residual_<output>`` with the output's unit, times in s from the first wheel
-    reaching the road feature.
+    reaching the road feature; ``status`` and ``message`` where a speed failed
+    (its values ``nan``).
 
     Parameters
     ----------
@@ -280,18 +345,24 @@ def peaks_dataset(model: object, road: object, speed: Sequence[float],
         Forward speeds [m/s].
     outputs : sequence of str, optional
         Outputs (default: all).
+    executor : None, int or executor
+        As in :func:`suspension_ctrl.sweep.run`.
+    progress : bool or None
+        Progress bar on stderr (default: when stderr is a terminal, after 2 s).
     """
     import xarray as xr
 
     m = as_model(model)
-    found = peaks_over_speed(m, road, speed, outputs)
-    speeds = np.atleast_1d(np.asarray(speed, float))
+    speeds, res = peaks_sweep(m, road, speed, outputs, executor=executor, progress=progress)
+    names = list(m.outputs if outputs is None else outputs)
     data = {}
-    for o, e in found.items():
+    for o in names:
         unit = m.unit(o)
-        data[f"peak_{o}"] = ("speed", np.asarray(e.peak), {"units": unit})
-        data[f"peak_time_{o}"] = ("speed", np.asarray(e.peak_time), {"units": "s"})
-        data[f"primary_{o}"] = ("speed", np.asarray(e.primary), {"units": unit})
-        data[f"residual_{o}"] = ("speed", np.asarray(e.residual), {"units": unit})
+        for part in ("peak", "peak_time", "primary", "residual"):
+            data[f"{part}_{o}"] = ("speed", res.columns[f"{part}_{o}"],
+                                   {"units": "s" if part == "peak_time" else unit})
+    if not res.ok.all():
+        data["status"] = ("speed", res.status.astype(object))
+        data["message"] = ("speed", res.message)
     return xr.Dataset(data, coords={"speed": ("speed", speeds, {"units": "m/s"})},
                       attrs={"model": m.name, "road": str(road)})

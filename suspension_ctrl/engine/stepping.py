@@ -230,3 +230,22 @@ def solve_ivp_response(
         )
         out[:, rest] = sol2.y
     return _assemble(tau, out[0], out[1], r, zeta)
+
+
+#: Typical cost of one :func:`rk4_thesis_kernel` point [s] (sets a sweep's chunk size).
+RK4_SECONDS_PER_POINT = 2e-3
+
+
+def rk4_thesis_kernel(ratio: np.ndarray, zeta: np.ndarray) -> dict[str, np.ndarray]:
+    """Sweep kernel: peaks read off :func:`rk4_thesis` samples at each ``(ratio, zeta)``.
+
+    Columns ``peak_acceleration`` (over ``wn**2 hb``), ``peak_displacement`` and
+    ``peak_relative_displacement`` (over ``hb``).
+    """
+    names = ("acceleration", "displacement", "relative_displacement")
+    out = {f"peak_{q}": np.empty(np.size(ratio)) for q in names}
+    for i, (r, z) in enumerate(zip(np.ravel(ratio), np.ravel(zeta), strict=True)):
+        pk = rk4_thesis(float(r), float(z)).sampled_peaks()
+        for q in names:
+            out[f"peak_{q}"][i] = pk[q]
+    return out

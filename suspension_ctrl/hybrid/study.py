@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from suspension_ctrl import sweep
 from suspension_ctrl import validation as v
 from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.errors import ParameterError
@@ -281,6 +282,68 @@ def _force_law_response(cp, model: Model, damper: ForceLaw, bump: VersedSineBump
         res, time=res.time * bump.duration(speed),
         values={k: x * scales[k] for k, x in res.values.items()},
         peaks={k: x * scales[k] for k, x in res.peaks.items()})
+
+
+#: Typical cost of one speed of :func:`bump_response` [s] (sets a sweep's chunk size).
+BUMP_SECONDS_PER_POINT = 2e-2
+
+
+def bump_peaks_kernel(speed: np.ndarray, model: object, dampers: object, bump: object,
+                      outputs: Sequence[str]) -> dict[str, np.ndarray]:
+    """Sweep kernel: ``peak_<o>`` and ``peak_time_<o>`` of :func:`bump_response` per speed."""
+    speed = np.atleast_1d(speed)
+    out = {f"{p}_{o}": np.empty(speed.size) for o in outputs for p in ("peak", "peak_time")}
+    for i, s in enumerate(speed.tolist()):
+        res = bump_response(model, dampers, bump, float(s))
+        for o in outputs:
+            out[f"peak_{o}"][i] = res.peaks[o]
+            out[f"peak_time_{o}"][i] = res.peak_times[o]
+    return out
+
+
+def bump_peaks_sweep(model: object, dampers: Damper | dict[str, Damper], bump: object,
+                     speed: Sequence[float] | np.ndarray, outputs: Sequence[str] | None = None,
+                     *, executor: object = None, progress: bool | None = None
+                     ) -> tuple[np.ndarray, sweep.SweepResult]:
+    """Peaks of :func:`bump_response` over many speeds, in tasks for any executor.
+
+    Parameters
+    ----------
+    model : Model or a vehicle with ``.model()``
+        As in :func:`bump_response`.
+    dampers : damper description, or dict of port name to damper description
+        As in :func:`bump_response` (SI).
+    bump : VersedSineBump, TrapezoidBump or SampledProfile
+        The road feature [m].
+    speed : array_like
+        Speeds [m/s], each > 0 (1-D).
+    outputs : sequence of str, optional
+        Outputs (default: the model's).
+    executor : None, int or executor
+        As in :func:`suspension_ctrl.sweep.run`; every executor gives the same result.
+    progress : bool or None
+        Progress bar on stderr (default: when stderr is a terminal, after 2 s).
+
+    Returns
+    -------
+    tuple
+        The speeds [m/s] and the :class:`~suspension_ctrl.sweep.SweepResult`: columns
+        ``peak_<o>`` (the output's unit) and ``peak_time_<o>`` [s]; a speed whose exact
+        solution fails (:class:`~suspension_ctrl.errors.SimulationError`) is reported
+        in it and the others are solved.
+    """
+    from suspension_ctrl.models.contract import as_model
+
+    m = as_model(model)
+    speeds = v.grid("speed", speed, v.positive)
+    names = tuple(m.outputs if outputs is None else outputs)
+    for o in names:
+        m.output_index(o)
+    res = sweep.run(bump_peaks_kernel, {"speed": speeds}, seconds_per_point=BUMP_SECONDS_PER_POINT,
+                    executor=executor, progress=progress, desc="peaks over speed",
+                    names=[f"{p}_{o}" for o in names for p in ("peak", "peak_time")],
+                    model=m, dampers=dampers, bump=bump, outputs=names)
+    return speeds, res
 
 
 def make_damper(kind: str, zeta: float, alpha: float | None) -> Damper:
