@@ -191,3 +191,13 @@ def test_cli_bad_parallel_options(capsys, monkeypatch):
     err = capsys.readouterr().err
     assert code == 2 and "pip install 'suspension_ctrl[distributed]'" in err
     assert err.count("\n") == 1
+
+
+def test_limit_curve_on_processes_equals_serial():
+    from suspension_ctrl.analysis.limit import limit_curve
+
+    # the processes solve first, so the serial run cannot reuse their cached solutions
+    par = limit_curve([1.0, 2.0], [0.35, 0.7], tol=1e-3, executor=2, progress=False)
+    ser = limit_curve([1.0, 2.0], [0.35, 0.7], tol=1e-3, progress=False)
+    assert par.identical(ser)
+    assert np.all(par["lower_bound"] <= par["upper_bound"])

@@ -82,6 +82,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from suspension_ctrl import sweep
 from suspension_ctrl import validation as v
 from suspension_ctrl.errors import ParameterError, SimulationError
 from suspension_ctrl.roads.profiles import VersedSineBump
@@ -973,7 +974,21 @@ def normalised_limit(
     return unit.min_peak_acceleration / tp**2
 
 
-def limit_curve(ratio: float | np.ndarray, rattles: np.ndarray, *, tol: float = 1e-4) -> xr.Dataset:
+#: Typical cost of one rattle space of :func:`limit_curve` [s] (sets a sweep's chunk size).
+LIMIT_SECONDS_PER_POINT = 1.0
+_LIMIT_PARTS = ("min_peak_acceleration", "lower_bound", "upper_bound", "error_estimate")
+
+
+def unit_limit_kernel(rattle: np.ndarray, tol: float) -> dict[str, np.ndarray]:
+    """Sweep kernel: the unit limit (``r = 2 pi``) at each rattle space ``D/hb``."""
+    units = [_unit_limit(float(d), tol) for d in np.atleast_1d(rattle)]
+    out = {name: np.array([getattr(u, name) for u in units], float) for name in _LIMIT_PARTS}
+    out["converged"] = np.array([u.converged for u in units], bool)
+    return out
+
+
+def limit_curve(ratio: float | np.ndarray, rattles: np.ndarray, *, tol: float = 1e-4,
+                executor: object = None, progress: bool | None = None) -> xr.Dataset:
     """Normalised limiting peak acceleration against rattle space, for plotting.
 
     Parameters
@@ -984,6 +999,11 @@ def limit_curve(ratio: float | np.ndarray, rattles: np.ndarray, *, tol: float = 
         Rattle spaces ``D/hb``, > 0 (scalar or 1-D).
     tol : float
         Relative tolerance (see :func:`limiting_acceleration`).
+    executor : None, int or executor
+        Where the rattle spaces are solved (:func:`suspension_ctrl.sweep.run`); every
+        executor gives the same result.
+    progress : bool or None
+        Progress bar on stderr (default: when stderr is a terminal, after 2 s).
 
     Returns
     -------
@@ -1001,16 +1021,19 @@ def limit_curve(ratio: float | np.ndarray, rattles: np.ndarray, *, tol: float = 
     if d.ndim != 1 or d.size == 0:
         raise ParameterError(f"`rattles`: must be a non-empty scalar or 1-D array, got {rattles!r}")
     tol = _check_tol(tol)
-    units = [_unit_limit(float(di), tol) for di in d]
+    res = sweep.run(unit_limit_kernel, {"rattle": d}, seconds_per_point=LIMIT_SECONDS_PER_POINT,
+                    executor=executor, progress=progress, desc="limit curve",
+                    names=_LIMIT_PARTS, tol=tol)
     scale = (np.atleast_1d(r) / (2.0 * math.pi)) ** 2
-    names = ("min_peak_acceleration", "lower_bound", "upper_bound", "error_estimate")
     data = {
-        name: (("ratio", "rattle"),
-               scale[:, None] * np.array([getattr(u, name) for u in units])[None, :],
+        name: (("ratio", "rattle"), scale[:, None] * res.columns[name][None, :],
                {"units": "x''/(wn^2 hb)"})
-        for name in names
+        for name in _LIMIT_PARTS
     }
-    data["converged"] = (("rattle",), np.array([u.converged for u in units]))
+    data["converged"] = (("rattle",), res.columns.get("converged", np.zeros(d.size, bool)))
+    if not res.ok.all():
+        data["status"] = (("rattle",), res.status.astype(object))
+        data["message"] = (("rattle",), res.message)
     ds = xr.Dataset(
         data,
         coords={"ratio": ("ratio", np.atleast_1d(r), {"units": "w/wn = tn/tp"}),
