@@ -28,6 +28,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_bistate.py
 	$(PY) benchmarks/bench_road.py
 	$(PY) benchmarks/bench_half_car.py
+	$(PY) benchmarks/bench_scale.py
 
 emit: $(STAMP)
 	$(PY) -m symbolic.emit
