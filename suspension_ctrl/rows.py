@@ -69,7 +69,7 @@ class Rows:
         names = {k: json.dumps(k) for k in keys}
         omit = np.zeros((self.n, len(self.optional)), bool)
         for j, k in enumerate(self.optional):
-            omit[:, j] = [s == "null" for s in lit[k]]
+            omit[:, j] = np.asarray(lit[k], dtype=object) == "null"
         patterns, inverse = np.unique(omit, axis=0, return_inverse=True)
         templates = []
         for pat in patterns:
@@ -154,7 +154,20 @@ def _json_literals(col: Any, n: int) -> list[str]:
         return list(map(int.__repr__, col.tolist()))
     if col.dtype.kind == "b":
         return ["true" if x else "false" for x in col.tolist()]
-    return [json.dumps(_scalar(x), allow_nan=False) for x in col.tolist()]
+    cache: dict[Any, str] = {}
+    out = []
+    for x in col.tolist():
+        key = (type(x), x)
+        try:
+            text = cache[key]
+        except (KeyError, TypeError):
+            text = json.dumps(_scalar(x), allow_nan=False)
+            try:
+                cache[key] = text
+            except TypeError:
+                pass
+        out.append(text)
+    return out
 
 
 def _csv_cells(col: Any, n: int) -> list[Any]:
