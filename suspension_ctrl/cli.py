@@ -61,6 +61,12 @@ MODEL.json is an ``sdof``, ``quarter-car``, ``half-car`` or ``state-space`` mode
 (:mod:`suspension_ctrl.files`); a damper given instead of a damping coefficient
 is solved by the hybrid layer.
 
+``spectrum`` and ``peaks`` take ``--workers N`` (``N`` local processes) or
+``--scheduler tcp://HOST:PORT`` (a Dask cluster, with the ``distributed`` extra) and
+print exactly the serial run's rows (:mod:`suspension_ctrl.sweep`). Each of their rows
+has ``"status": "ok"``, or ``"status": "failed"`` with ``"message"`` (its values
+``null``) where that point's solution failed; the exit status is then 1.
+
 A bad value prints one line ``suspension-ctrl: error: ...`` on stderr and exits 2.
 """
 
@@ -176,6 +182,7 @@ def _executor(args: argparse.Namespace) -> Iterator[object]:
         raise ParameterError(
             "`--scheduler`: the Dask cluster needs dask.distributed, which is not installed; "
             "install it with: pip install 'suspension_ctrl[distributed]'") from None
+
     def unanswered(exc: BaseException) -> ParameterError:
         if isinstance(exc, (OSError, TimeoutError)):
             return ParameterError(f"`--scheduler`: no Dask scheduler answered at {address} "

@@ -58,3 +58,30 @@ def test_public_functions_of_the_submodules_document_their_parameters():
                 if p not in doc:
                     missing.append(f"{mod}.{name}: parameter {p!r} not documented")
     assert not missing, missing
+
+
+#: Modules that cost tens to hundreds of milliseconds to import and that the package
+#: imports only where a command needs them.
+HEAVY = ("xarray", "pandas", "scipy.optimize", "scipy.linalg", "scipy.integrate",
+         "scipy.signal", "scipy.interpolate", "scipy.sparse", "scipy.fft", "scipy.special",
+         "control", "matplotlib", "sympy", "tqdm", "dask", "distributed")
+
+
+def _loaded(code):
+    probe = (f"{code}; import sys; "
+             f"print(' '.join(m for m in {HEAVY!r} if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True)
+    return out.stdout.split()
+
+
+def test_import_loads_no_heavy_module():
+    assert _loaded("import suspension_ctrl") == []
+
+
+def test_one_point_spectrum_loads_only_what_it_uses():
+    code = ("import contextlib, io; from suspension_ctrl.cli import main; "
+            "buf = io.StringIO(); ctx = contextlib.redirect_stdout(buf); ctx.__enter__(); "
+            "main(['spectrum', '--ratio', '2', '--zeta', '0.3', '--format', 'json']); "
+            "ctx.__exit__(None, None, None)")
+    assert _loaded(code) == []
