@@ -13,9 +13,17 @@ Extremes (the largest and smallest ``q(t)``, as
 :class:`~suspension_ctrl.engine.extremes.Extremes`) are found from the closed form:
 during the bump (the *primary* phase) the candidates are the bump's ends and every root
 of ``q'`` (bracketed on a grid finer than either oscillation, then solved to machine
-precision by :func:`scipy.optimize.elementwise.find_root`); after the bump (the
-*residual* phase) the free response is a damped sinusoid (or a sum of two exponentials)
-whose stationary points are known in closed form.
+precision); after the bump (the *residual* phase) the free response is a damped sinusoid
+(or a sum of two exponentials) whose stationary points are known in closed form.
+
+Below critical damping and away from resonance (where the forced and free parts do not
+cancel) the bump response is used in modal form, ``q = c0 + Re(F e^(i phi)) + Re(K
+e^(lam theta))`` with per-point coefficients: the bracketing grid costs one matrix
+product per point, each root one evaluation of two phasors, and every point is computed
+by array operations that do not depend on the other points in the call. Elsewhere the
+generated kernels (or the matrix exponential near resonance) are evaluated on the grid
+and the roots refined by bracketed Newton iterations, finished by
+:func:`scipy.optimize.elementwise.find_root` where needed (SciPy is imported only then).
 """
 
 from __future__ import annotations
@@ -23,8 +31,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.linalg import expm
-from scipy.optimize import elementwise
 
 from suspension_ctrl import validation as v
 from suspension_ctrl._generated import sdof_kernels as _k
@@ -113,6 +119,8 @@ def _bump_expm(tau: np.ndarray, r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     theta)`` (the input's generator: ``c' = -r s``, ``s' = r c``) and ``z'' = -z - 2 zeta
     z' - c``. Well conditioned at and near resonance, where the closed form cancels.
     """
+    from scipy.linalg import expm
+
     theta = TWO_PI * tau / r
     n = tau.size
     m = np.zeros((n, 4, 4))
@@ -273,6 +281,7 @@ def _refine_extremum(
     Element-wise: ``which`` indexes the kernel output of ``q``; ``sign = 1`` refines a
     local maximum of ``q``, ``sign = -1`` a local minimum. Returns ``(tau, q)``.
     """
+    from scipy.optimize import elementwise
 
     def f(x: np.ndarray, rr: np.ndarray, zz: np.ndarray, ww: np.ndarray,
           ss: np.ndarray) -> np.ndarray:
@@ -319,6 +328,7 @@ def _bracketed_newton(
     )
     if a.size == 0:
         return t
+    from scipy.optimize import elementwise
 
     def f(x: np.ndarray, rr: np.ndarray, zz: np.ndarray, which: np.ndarray) -> np.ndarray:
         return _select(_bump_eval(x, rr, zz), which)
@@ -504,6 +514,446 @@ def _residual(r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> dic
     return result
 
 
+# --------------------------------------------------------------------------------------
+# Modal form: the fast path for 0 <= zeta < 1 away from resonance
+# --------------------------------------------------------------------------------------
+#: Each quantity during the bump as ``(base, order)``: the ``order``-th theta-derivative of
+#: ``z`` (base 0) or of ``x = z + y`` (base 1).
+_MODAL = {
+    "acceleration": (1, 2),
+    "displacement": (1, 0),
+    "relative_displacement": (0, 0),
+    "velocity": (1, 1),
+    "relative_velocity": (0, 1),
+}
+_EPS = float(np.finfo(float).eps)
+#: Largest ``|delta| * max(r, 1)`` (``delta`` the last Newton correction in theta) for
+#: which the sixth-order Taylor expansion about the evaluated point gives the stationary
+#: value to within ``1e-17`` of the quantity's modal amplitude (the remainder is at most
+#: ``(|F| + |K|) 0.01**7 / 7!``).
+_TAYLOR_REACH = 1e-2
+#: Samples of the sub-grid of an interval where ``q'`` has the same sign at both ends
+#: but ``q`` moves the other way (so ``q'`` has at least two roots inside).
+_SUB_SAMPLES = 16
+#: Largest number of grid values (points times samples) formed at once.
+_BLOCK = 1 << 16
+_TABLES: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _unit_circle(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``cos(2 pi k / m)`` and ``sin(2 pi k / m)`` for ``k = 0..m``, cached per ``m``."""
+    table = _TABLES.get(m)
+    if table is None:
+        phase = TWO_PI * np.arange(m + 1) / m
+        c, s = np.cos(phase), np.sin(phase)
+        c[[0, m]], s[[0, m]] = 1.0, 0.0
+        table = _TABLES[m] = (c, s)
+    return table
+
+
+def _uses_modal(r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """Points whose bump response is evaluated in modal form (underdamped or undamped,
+    away from resonance, where the forced and free parts do not cancel)."""
+    return (zeta < 1.0) & ~(((1.0 - r**2) ** 2 + (2.0 * zeta * r) ** 2) < _NEAR_RESONANCE)
+
+
+class _Modal:
+    """Modal coefficients of each quantity during the bump, for 1-D ``r`` and ``zeta``.
+
+    With ``phi = 2 pi tau`` and ``theta = T tau`` (``T = 2 pi / r``), a quantity is
+
+        q = c0 + Re(F e^(i phi)) + Re(K e^(lam theta)),   lam = -zeta + i wd,
+
+    ``wd = sqrt(1 - zeta**2)``: ``F`` is the steady response to the bump, ``K`` the free
+    part that starts the motion from rest. A theta-derivative multiplies ``F`` by ``i r``
+    and ``K`` by ``lam`` (``|lam| = 1``), so the ``k``-th derivative is bounded by
+    ``|F| r**k + |K| e^(-zeta theta)``. Per-quantity arrays are flat over ``key =
+    quantity * n + point`` (``c0, fr, fi, kr, ki`` for ``c0``, ``F`` and ``K``); the
+    point's ``r``, ``zeta``, ``wd`` and ``T`` are repeated per key too.
+    """
+
+    def __init__(self, r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> None:
+        n, nq = r.size, len(quantities)
+        self.n = n
+        wd = np.sqrt((1.0 - zeta) * (1.0 + zeta))
+        period = TWO_PI / r
+        d = (1.0 - r) * (1.0 + r)
+        e = 2.0 * zeta * r
+        den = d * d + e * e
+        h = 0.5 * r * r / den
+        pr, pi = -h * d, h * e  # z_p = Re((pr + i pi) e^(i phi))
+        pxr = -(d + e * e) / (2.0 * den)  # pr - 1/2, without cancellation
+        # free part of z: value -pr and theta-slope r pi at theta = 0
+        kzr, kzi = -pr, -(r * pi - zeta * pr) / wd
+        f = np.empty((2, nq, n))
+        k = np.empty((2, nq, n))
+        self.c0 = np.zeros(nq * n)
+        for jq, name in enumerate(quantities):
+            base, order = _MODAL[name]
+            fr, fi = (pxr, pi) if base else (pr, pi)
+            kr, ki = kzr, kzi
+            for _ in range(order):
+                fr, fi = -r * fi, r * fr
+                kr, ki = -zeta * kr - wd * ki, wd * kr - zeta * ki
+            f[0, jq], f[1, jq], k[0, jq], k[1, jq] = fr, fi, kr, ki
+            if base == 1 and order == 0:
+                self.c0[jq * n:(jq + 1) * n] = 0.5
+        self.fr, self.fi = f[0].reshape(-1), f[1].reshape(-1)
+        self.kr, self.ki = k[0].reshape(-1), k[1].reshape(-1)
+        self.famp = np.hypot(self.fr, self.fi)
+        self.kamp = np.hypot(self.kr, self.ki)
+        self.r, self.zeta = np.tile(r, nq), np.tile(zeta, nq)
+        self.wd, self.period = np.tile(wd, nq), np.tile(period, nq)
+        rk, zk, wk = self.r, self.zeta, self.wd
+        # theta-slope coefficients
+        dfr, dfi = -rk * self.fi, rk * self.fr
+        dkr, dki = -zk * self.kr - wk * self.ki, wk * self.kr - zk * self.ki
+        # grid rows: value and slope = row . (1, cos phi, sin phi, Re E, Im E)
+        rows = np.empty((2, nq, n, 5))
+        for i, arr in enumerate((self.c0, self.fr, -self.fi, self.kr, -self.ki)):
+            rows[0, ..., i] = arr.reshape(nq, n)
+        for i, arr in enumerate((np.zeros(nq * n), dfr, -dfi, dkr, -dki)):
+            rows[1, ..., i] = arr.reshape(nq, n)
+        self.rows = np.ascontiguousarray(rows.transpose(0, 2, 1, 3))  # (2, n, nq, 5)
+        # exact start slopes (every quantity is 0 at tau = 0)
+        self.start_slope = np.zeros((nq, n))
+        for jq, name in enumerate(quantities):
+            if name == "acceleration":
+                self.start_slope[jq] = zeta * r * r
+            elif name == "relative_velocity":
+                self.start_slope[jq] = -0.5 * r * r
+        # exact values and slopes at the bump's end (phi = 2 pi)
+        decay = np.exp(-zeta * period)
+        ec = decay * np.cos(wd * period)
+        es = decay * np.sin(wd * period)
+        ek, sk = np.tile(ec, nq), np.tile(es, nq)
+        self.end = (self.c0 + self.fr + self.kr * ek - self.ki * sk).reshape(nq, n)
+        self.end_slope = (dfr + dkr * ek - dki * sk).reshape(nq, n)
+        fre, fim = kzr * ec - kzi * es, kzr * es + kzi * ec
+        self.z1 = pr + fre
+        self.v1 = -r * pi - zeta * fre - wd * fim
+        self.point_zeta, self.point_wd, self.point_r = zeta, wd, r
+
+    def derivatives(self, tau: np.ndarray, key: np.ndarray, order: int) -> list[np.ndarray]:
+        """Theta-derivatives ``0..order`` of the quantity and point ``key`` at ``tau``.
+
+        One evaluation of the closed form (two phasors); the derivatives follow from
+        ``F'' = -r**2 F`` and ``K'' = -K - 2 zeta K'`` (the equation of motion).
+        """
+        r, zeta, wd = self.r[key], self.zeta[key], self.wd[key]
+        theta = self.period[key] * tau
+        phi = TWO_PI * tau
+        c, s = np.cos(phi), np.sin(phi)
+        decay = np.exp(-zeta * theta)
+        ec, es = decay * np.cos(wd * theta), decay * np.sin(wd * theta)
+        fr, fi = self.fr[key], self.fi[key]
+        kr, ki = self.kr[key], self.ki[key]
+        f0 = fr * c - fi * s
+        g0 = kr * ec - ki * es
+        out = [self.c0[key] + f0 + g0]
+        if order == 0:
+            return out
+        f1 = -r * (fr * s + fi * c)
+        g1 = -zeta * g0 - wd * (kr * es + ki * ec)
+        out.append(f1 + g1)
+        r2 = r * r
+        two_zeta = 2.0 * zeta
+        for _ in range(order - 1):
+            f0, f1 = f1, -r2 * f0
+            g0, g1 = g1, -g0 - two_zeta * g1
+            out.append(f1 + g1)
+        return out
+
+    def bound(self, key: np.ndarray, order: int, theta: np.ndarray) -> np.ndarray:
+        """Bound on ``|q^(order)|`` (theta-derivative) at and after ``theta``."""
+        return self.famp[key] * self.r[key] ** order + self.kamp[key] * np.exp(
+            -self.zeta[key] * theta)
+
+
+def _grid_items(md: _Modal, idx: np.ndarray, m: int, nq: int) -> tuple[tuple, tuple]:
+    """Brackets of roots of ``q'`` on the uniform grid of ``m`` intervals, for points ``idx``.
+
+    Returns ``(brackets, doubtful)``: ``brackets`` are ``(sign, key, k, qa, qb, da, db)``
+    for every interval ``k`` where ``q'`` (theta-derivative) goes from ``sign`` to
+    ``-sign`` or to zero (a local max of ``sign * q``); ``doubtful`` are ``(key, k)`` of
+    the intervals where ``q'`` has one sign at both ends but ``q`` moves against it. Grid
+    values are exact at both ends and, in between, use powers of ``e^(lam h)`` (error
+    about ``k eps`` at sample ``k``).
+    """
+    ng = idx.size
+    c, s = _unit_circle(m)
+    period = TWO_PI / md.point_r[idx]
+    h = period / m
+    zeta, wd = md.point_zeta[idx], md.point_wd[idx]
+    step = np.exp(-zeta * h) * (np.cos(wd * h) + 1j * np.sin(wd * h))
+    powers = np.empty((ng, m + 1), complex)
+    powers[:, 0] = 1.0
+    powers[:, 1:] = step[:, None]
+    powers = np.cumprod(powers, axis=1)
+    basis = np.empty((ng, 5, m + 1))
+    basis[:, 0] = 1.0
+    basis[:, 1] = c
+    basis[:, 2] = s
+    basis[:, 3] = powers.real
+    basis[:, 4] = powers.imag
+    n = md.n
+    values = np.matmul(md.rows[0, idx], basis)  # (ng, nq, m + 1)
+    slopes = np.matmul(md.rows[1, idx], basis)
+    values[..., 0] = 0.0
+    slopes[..., 0] = md.start_slope[:, idx].T
+    values[..., m] = md.end[:, idx].T
+    slopes[..., m] = md.end_slope[:, idx].T
+    v, d = values.reshape(-1), slopes.reshape(-1)
+    sign = np.sign(d)
+    sa, sb = sign[:-1], sign[1:]
+    flat = np.flatnonzero((sa != sb) & (sa != 0.0))
+    flat = flat[flat % (m + 1) != m]
+    row, rest = np.divmod(flat, nq * (m + 1))
+    jq, k = np.divmod(rest, m + 1)
+    brackets = (sa[flat], jq * n + idx[row], k, v[flat], v[flat + 1], d[flat], d[flat + 1])
+    flat = np.flatnonzero((sa + sb) * (v[1:] - v[:-1]) < 0.0)
+    flat = flat[flat % (m + 1) != m]
+    row, rest = np.divmod(flat, nq * (m + 1))
+    jq, k = np.divmod(rest, m + 1)
+    return brackets, (jq * n + idx[row], k)
+
+
+def _hermite_root(qa: np.ndarray, qb: np.ndarray, da: np.ndarray, db: np.ndarray,
+                  h: np.ndarray) -> np.ndarray:
+    """Fraction ``x`` in ``[0, 1]`` of the interval where the cubic Hermite interpolant of
+    ``(q, q')`` at its ends is stationary, for ``q'`` changing sign (or vanishing at the
+    right end)."""
+    cc = 6.0 * (qb - qa) / h - 3.0 * (da + db)
+    # p'(x) = da (1 - x) + db x + cc x (1 - x) = -cc x^2 + (db - da + cc) x + da
+    a2, a1 = -cc, db - da + cc
+    disc = np.sqrt(np.maximum(a1 * a1 - 4.0 * a2 * da, 0.0))
+    qq = -0.5 * (a1 + np.copysign(disc, a1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x2 = da / qq
+        x1 = qq / a2
+        x = np.where((x2 >= 0.0) & (x2 <= 1.0), x2, x1)
+        x = np.where(np.isfinite(x), x, da / (da - db))
+    return np.clip(np.nan_to_num(x, nan=0.5), 0.0, 1.0)
+
+
+def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
+                   hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stationary points of the quantity and point ``key`` from the starting times ``t``.
+
+    Each pass evaluates the closed form once (derivatives 0 to 6) and solves its
+    sixth-order Taylor expansion about ``t`` for the stationary point (Halley's step,
+    then two Newton steps on the polynomial). An element is done when the correction
+    ``delta`` (theta) has ``|delta| max(r, 1) <= 0.01``, where the expansion's remainder
+    is below ``1e-17`` of the modal amplitude ``|F| + |K|``; its value is then the
+    expansion's value at the stationary point. Returns ``(tau, value, done)``; elements
+    not done after four passes, or whose iterate left ``[lo, hi]``, are not done.
+    """
+    tau = t.copy()
+    value = np.zeros(t.size)
+    done = np.zeros(t.size, bool)
+    reach = _TAYLOR_REACH / np.maximum(md.r[key], 1.0)
+    active = np.arange(t.size)
+    for _ in range(4):
+        ka = key[active]
+        d0, d1, d2, d3, d4, d5, d6 = md.derivatives(tau[active], ka, 6)
+        c3, c4, c5, c6 = d3 / 2.0, d4 / 6.0, d5 / 24.0, d6 / 120.0
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            dl = -d1 / (d2 - d1 * c3 / d2)
+            for _ in range(2):
+                g = d1 + dl * (d2 + dl * (c3 + dl * (c4 + dl * (c5 + dl * c6))))
+                dg = d2 + dl * (2.0 * c3 + dl * (3.0 * c4 + dl * (4.0 * c5 + dl * 5.0 * c6)))
+                dl = dl - g / dg
+            val = d0 + dl * (d1 + dl * (d2 / 2.0 + dl * (c3 / 3.0 + dl * (
+                c4 / 4.0 + dl * (c5 / 5.0 + dl * c6 / 6.0)))))
+        new = tau[active] + dl / md.period[ka]
+        finite = np.isfinite(new)
+        inside = finite & (new >= lo[active]) & (new <= hi[active])
+        ok = inside & (np.abs(dl) <= reach[active])
+        tau[active] = np.where(finite, new, tau[active])
+        value[active] = val
+        done[active] = ok
+        active = active[~ok & inside]
+        if active.size == 0:
+            break
+    return tau, value, done
+
+
+def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, ...]:
+    """Largest and smallest ``q`` during the bump with their ``tau``, in modal form.
+
+    Returns ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``. Candidates are
+    the bump's ends and the stationary points inside grid intervals where ``q'`` changes
+    sign (see :func:`_grid_items`). Where a quantity has several such intervals of one
+    kind (local maxima, or minima), an interval is dropped when a bound shows its
+    stationary value cannot reach the best sample: with ``|q''| <= M`` on the interval,
+    a stationary point ``u`` from its left end (``|q'(a)| <= M u``, ``|q'(b)| <= M (h - u)``)
+    has ``q <= min(q(a) + M u**2 / 2, q(b) + M (h - u)**2 / 2)``. An interval where ``q'``
+    keeps its sign but ``q`` moves against it is resampled exactly on a finer grid.
+    """
+    n, nq = md.n, len(quantities)
+    m_all = _grid_size(md.point_r)
+    brackets, doubtful = [], []
+    for m in np.unique(m_all):
+        m = int(m)
+        idx = np.flatnonzero(m_all == m)
+        size = max(1, _BLOCK // (nq * (m + 1)))
+        for start in range(0, idx.size, size):
+            b, d = _grid_items(md, idx[start:start + size], m, nq)
+            brackets.append(b + (np.full(b[0].size, 1.0 / m),))
+            doubtful.append(d + (np.full(d[0].size, 1.0 / m),))
+    sign, key, k, qa, qb, da, db, w = (np.concatenate(x) for x in zip(*brackets, strict=True))
+    a = k * w
+    extra = []  # exact samples: (key, tau, value)
+    dkey, dk, dw = (np.concatenate(x) for x in zip(*doubtful, strict=True))
+    if dkey.size:
+        frac = np.linspace(0.0, 1.0, _SUB_SAMPLES + 1)
+        ts = (dk * dw)[:, None] + dw[:, None] * frac[None, :]
+        kk = np.repeat(dkey[:, None], frac.size, axis=1)
+        qs, dqs = md.derivatives(ts, kk, 1)
+        extra.append((kk.ravel(), ts.ravel(), qs.ravel()))
+        sa, sb = np.sign(dqs[:, :-1]), np.sign(dqs[:, 1:])
+        ri, ci = np.nonzero((sa != sb) & (sa != 0.0))
+        sign = np.concatenate([sign, sa[ri, ci]])
+        key = np.concatenate([key, dkey[ri]])
+        a = np.concatenate([a, ts[ri, ci]])
+        w = np.concatenate([w, dw[ri] / _SUB_SAMPLES])
+        qa = np.concatenate([qa, qs[ri, ci]])
+        qb = np.concatenate([qb, qs[ri, ci + 1]])
+        da = np.concatenate([da, dqs[ri, ci]])
+        db = np.concatenate([db, dqs[ri, ci + 1]])
+    h = w * md.period[key]
+    # prune where a quantity has several intervals of one kind
+    kind = 2 * key + (sign > 0.0)
+    several = np.bincount(kind, minlength=2 * nq * n)[kind] > 1
+    if several.any():
+        s_ = np.flatnonzero(several)
+        sg, ks, kq = sign[s_], kind[s_], key[s_]
+        sqa, sqb = sg * qa[s_], sg * qb[s_]
+        hs = h[s_]
+        end = md.end.reshape(-1)
+        best = np.empty(2 * nq * n)
+        best[1::2] = np.maximum(end, 0.0)
+        best[0::2] = np.maximum(-end, 0.0)
+        np.maximum.at(best, ks, np.maximum(sqa, sqb))
+        # grid rounding: about (5 k + 16) eps |K| + 16 eps (c0 + |F|) at sample k
+        kerr = (5.0 / w[s_] + 16.0) * _EPS * md.kamp[kq]
+        err = 16.0 * _EPS * (md.c0[kq] + md.famp[kq]) + kerr
+        derr = 16.0 * _EPS * md.famp[kq] * md.r[kq] + kerr
+        curv = md.bound(kq, 2, a[s_] * md.period[kq])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ulo = np.maximum(np.abs(da[s_]) - derr, 0.0) / curv
+            uhi = np.maximum(hs - np.maximum(np.abs(db[s_]) - derr, 0.0) / curv, ulo)
+            u = np.clip(0.5 * hs + (sqb - sqa) / (curv * hs), ulo, uhi)
+        u = np.where(np.isfinite(u), u, 0.5 * hs)
+        top = np.minimum(sqa + 0.5 * curv * u * u, sqb + 0.5 * curv * (hs - u) ** 2)
+        keep = np.ones(sign.size, bool)
+        keep[s_] = top + 2.0 * err >= best[ks]
+        sel = np.flatnonzero(keep)
+        sign, key, a, w, qa, qb, da, db, h = (
+            x[sel] for x in (sign, key, a, w, qa, qb, da, db, h))
+    x = _hermite_root(qa, qb, da, db, h)
+    tau, value, done = _newton_taylor(md, key, a + x * w, a - w, a + 2.0 * w)
+    # a stationary point outside the bump is not a candidate (the ends are)
+    inside = (tau >= 0.0) & (tau <= 1.0)
+    redo = np.flatnonzero(~done & inside)
+    if redo.size:
+        tau[redo], value[redo], inside[redo] = _bracketed_stationary(
+            md, key[redo], a[redo], a[redo] + w[redo])
+    sel = np.flatnonzero(inside)
+    cand = [(key[sel], tau[sel], value[sel], sign[sel])]
+    for ek, et, ev in extra:
+        for sg in (1.0, -1.0):
+            cand.append((ek, et, ev, np.full(ek.size, sg)))
+    ck, ct, cv, cs = (np.concatenate(x) for x in zip(*cand, strict=True))
+    out = []
+    for sg in (1.0, -1.0):
+        s_ = np.flatnonzero(cs == sg)
+        kk, sv, st = ck[s_], sg * cv[s_], ct[s_]
+        e = sg * md.end.reshape(-1)
+        best = np.maximum(e, 0.0)
+        when = np.where(e > 0.0, 1.0, 0.0)
+        top = np.full(best.shape, -np.inf)
+        np.maximum.at(top, kk, sv)
+        win = top > best
+        hit = win[kk] & (sv == top[kk])
+        first = np.full(best.shape, np.inf)
+        np.minimum.at(first, kk[hit], st[hit])
+        best = np.where(win, top, best)
+        when = np.where(win, first, when)
+        out += [(sg * best).reshape(nq, n), when.reshape(nq, n)]
+    return tuple(out)
+
+
+def _bracketed_stationary(md: _Modal, key: np.ndarray, lo: np.ndarray,
+                          hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stationary points in ``[lo, hi]`` by bracketed Newton on exact values.
+
+    Returns ``(tau, value, found)``; ``found`` is false where ``q'`` does not change sign
+    between the (exactly evaluated) ends.
+    """
+    glo = md.derivatives(lo, key, 1)[1]
+    ghi = md.derivatives(hi, key, 1)[1]
+    found = (glo * ghi <= 0.0) & ~((glo == 0.0) & (ghi == 0.0))
+    tau = lo.copy()
+    f = np.flatnonzero(found)
+    if f.size:
+        kf = key[f]
+
+        def slope(a: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            d = md.derivatives(t, kf[a], 2)
+            return d[1], d[2]
+
+        t, _, _, _ = bracketed_newton(slope, lo[f], hi[f], glo[f], ghi[f], step_tol=1e-12,
+                                      width_tol=1e-15, max_iter=60)
+        tau[f] = t
+    value = md.derivatives(tau, key, 0)[0]
+    return tau, value, found
+
+
+def _modal_residual(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, ...]:
+    """Largest and smallest ``q`` after the bump with their ``tau``, for ``zeta < 1``.
+
+    Returns ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``. After the bump
+    ``q = R e^(-zeta theta) cos(wd theta - phi)``; its stationary points are where
+    ``wd theta - phi = chi + pi/2 + k pi`` (``chi = atan2(wd, zeta)``), with values
+    ``(-1)**(k+1) R wd e^(-zeta theta)``, so the candidates are the end value and the
+    first two stationary points. Undamped, the supremum and infimum ``+-R`` (times nan).
+    """
+    zeta, wd = md.point_zeta, md.point_wd
+    z1, v1 = md.z1, md.v1
+    q0 = np.empty((len(quantities), zeta.size))
+    dq0 = np.empty_like(q0)
+    for i, q in enumerate(quantities):
+        alpha, beta = QUANTITIES[q][2](zeta)
+        q0[i] = alpha * z1 + beta * v1
+        dq0[i] = alpha * v1 + beta * (-z1 - 2.0 * zeta * v1)
+    bb = dq0 + zeta * q0
+    u = (np.arctan2(bb, q0 * wd) + np.arctan2(wd, zeta) + 0.5 * np.pi) / np.pi
+    fu = np.floor(u)
+    th1 = np.pi * (u - fu) / wd
+    amp = np.hypot(q0 * wd, bb)
+    v_1 = np.where(np.mod(fu, 2.0) == 1.0, 1.0, -1.0) * amp * np.exp(-zeta * th1)
+    th2 = th1 + np.pi / wd
+    v_2 = -v_1 * np.exp(-zeta * np.pi / wd)
+    to_tau = md.point_r / TWO_PI
+    out = []
+    for sg in (1.0, -1.0):
+        best, when = sg * q0, np.zeros_like(q0)
+        for val, th in ((sg * v_1, th1), (sg * v_2, th2)):
+            up = val > best
+            best = np.where(up, val, best)
+            when = np.where(up, th, when)
+        out += [sg * best, 1.0 + when * to_tau]
+    und = zeta == 0.0
+    if und.any():
+        radius = np.hypot(q0, dq0)
+        out[0] = np.where(und, radius, out[0])
+        out[2] = np.where(und, -radius, out[2])
+        out[1] = np.where(und, np.nan, out[1])
+        out[3] = np.where(und, np.nan, out[3])
+    return tuple(out)
+
+
 def normalised_peaks(
     ratio: float | np.ndarray,
     zeta: float | np.ndarray,
@@ -548,13 +998,26 @@ def normalised_peaks(
     r, z = _check_ratio_zeta(ratio, zeta)
     shape = r.shape
     rf, zf = r.ravel().astype(float), z.ravel().astype(float)
-    prim = _primary(rf, zf, quantities)
-    resid = _residual(rf, zf, quantities)
-    out = {}
-    for q in quantities:
-        fields = (*prim[q], *resid[q])
-        out[q] = Extremes(*(_shaped(f, shape) for f in fields))
-    return out
+    nq = len(quantities)
+    fields = np.empty((8, nq, rf.size))
+    modal = _uses_modal(rf, zf)
+    if modal.all():
+        md = _Modal(rf, zf, quantities)
+        fields[:4] = _modal_primary(md, quantities)
+        fields[4:] = _modal_residual(md, quantities)
+    else:
+        if modal.any():
+            md = _Modal(rf[modal], zf[modal], quantities)
+            fields[:4, :, modal] = _modal_primary(md, quantities)
+            fields[4:, :, modal] = _modal_residual(md, quantities)
+        rest = ~modal
+        prim = _primary(rf[rest], zf[rest], quantities)
+        resid = _residual(rf[rest], zf[rest], quantities)
+        for i, q in enumerate(quantities):
+            fields[:4, i, rest] = prim[q]
+            fields[4:, i, rest] = resid[q]
+    return {q: Extremes(*(_shaped(f, shape) for f in fields[:, i]))
+            for i, q in enumerate(quantities)}
 
 
 def _shaped(a: np.ndarray, shape: tuple[int, ...]) -> float | np.ndarray:
