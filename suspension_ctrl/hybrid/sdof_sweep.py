@@ -1,24 +1,41 @@
 """Exact bi-state SDOF peaks for many points at once: the spectrum's fast path.
 
-The same event-driven exact solution as :mod:`suspension_ctrl.hybrid.integrate`, for
-the normalised SDOF with a damper whose law is ``f = c v`` in each state (linear,
-jounce/rebound, switched at the bump), advanced for every point of a sweep in lockstep
-with array operations. In a state of damping ratio ``zeta`` the solution from ``(z0,
-v0)`` at ``theta0`` is
+The same exact solution as :mod:`suspension_ctrl.hybrid.integrate`, for the normalised
+SDOF ``z'' + 2 c z' + z = -y''`` with a damper whose ratio ``c`` is constant in each
+state (linear; jounce ``z' < 0`` / rebound ``z' > 0``; one ratio on the bump and
+another after it), over the versed sine ``y = (1 - cos(r theta)) / 2``, ``0 <= theta
+<= T = 2 pi / r``. In a state of ratio ``zeta`` the solution from ``(z0, v0)`` at
+``theta0`` is
 
-    z = zp(theta) + e^(-zeta tau) (a C(tau) + (b + zeta a) S(tau)),   tau = theta - theta0,
+    z = Re(U(theta) e^(i r theta)) + a ec(tau) + (b + zeta a) es(tau),   tau = theta - theta0,
 
-with ``C = cos(w tau)``, ``S = sin(w tau) / w``, ``w = sqrt(1 - zeta^2)`` (complex above
-critical damping; ``S`` by its series where ``|w tau|`` is small, so critical damping
-needs no special case), ``a, b`` the free part's initial values and ``zp = Re(P
-e^(i r theta))`` the steady response to the bump. Each step covers a window of 24 grid
-intervals (12 per period of the faster of the bump and the free motion) or ends at the
-first switch (a zero of ``z'``, solved by Newton's method in its bracket) or at the
-bump's end. Extremes come from the window's values and the roots of each output's
-derivative; an interval whose cubic Taylor bound could hide a larger value is
-subdivided. A point the fast path cannot certify (a tangency at a switch, an
-unresolved interval, resonance of an undamped state with the bump) is handed to
-:func:`~suspension_ctrl.hybrid.integrate.simulate`.
+with ``ec = e^(-zeta tau) cos(w tau)``, ``es = e^(-zeta tau) sin(w tau) / w``, ``w =
+sqrt(1 - zeta^2)`` (``cosh``/``sinh`` above critical damping, ``1``/``tau`` at it),
+``U = P = -r^2 / (2 (1 - r^2 + 2 i zeta r))`` the steady response to the bump (``U =
+i theta / 4`` for an undamped state at ``r = 1``) and ``a, b`` the free part's initial
+values. The sweep has three stages, each vectorised over every point:
+
+1. Switches on the bump (jounce/rebound only), in lockstep rounds: each round samples
+   ``z'`` over a window and ends at its first zero (Newton's method in the bracket),
+   at the window's end, or at the first interval whose third- and fourth-derivative
+   bounds cannot exclude a hidden zero (the next window is then finer).
+2. Extremes on the bump: every segment of every point is sampled at once; an interval
+   whose cubic Taylor bound (third-derivative bound from the free part's energy or
+   modes) cannot exceed the largest sample is discarded, a root of the output's
+   derivative is refined by Newton's method and the interval checked again on both
+   sides of it, any other interval that could hide a larger value is subdivided.
+3. After the bump the motion is free and the extremes have closed forms: the zeros of
+   ``q'`` for an output ``q = alpha ec + beta es`` solve ``tan(w tau) / w = t0`` (or
+   ``tanh``), the magnitudes of successive extremes fall by ``e^(-zeta pi / w)``, and
+   each jounce/rebound half cycle from rest is a scaled copy of the one two half cycles
+   earlier. So the residual peaks are final after the first free segment (and, with
+   switches, the first two half cycles), exactly.
+
+Every point is computed from its own values only (no tolerance, iteration count or
+branch depends on the other points of the call), so a grid split into chunks gives the
+same bits. A point the fast path cannot certify (a tangency at a switch, an unresolved
+interval, an undamped state within ``1e-7`` of resonance with the bump) is reported
+for :func:`~suspension_ctrl.hybrid.integrate.simulate`.
 """
 
 from __future__ import annotations
@@ -29,139 +46,622 @@ from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.roots import bracketed_newton, cubic_max
 
 OUTPUTS = ("acceleration", "displacement", "relative_displacement", "relative_velocity")
-_PER_PERIOD = 12
-_WINDOW = 24
+#: Stage 1: samples per period of the faster of the bump and the free motion, and per
+#: window; refinements of a window (by ``_SUB`` each) before a point is handed over.
+_SW_PER_PERIOD = 12
+_SW_WINDOW = 24
+_SW_LEVELS = 6
+_MAX_ROUNDS = 50_000
+#: Stage 2: samples per period; subdivision factor and depth.
+_PER_PERIOD = 16
 _SUB = 8
-_DEPTH = 4
+_DEPTH = 6
+_NEWTON_ITER = 60
+#: Differences below this fraction of a value's terms are rounding.
 _NOISE = 1e-13
 
+# rows of the state constants (:class:`_States`)
+_ZETA, _W, _R, _PR, _PI, _PMR, _QR, _QI, _RH2, _RH3, _AMP, _AMPM, _QAMP, _SPECIAL = range(14)
 
-def _cs(zeta: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``e^(-zeta tau) C(tau)`` and ``e^(-zeta tau) S(tau)``, element-wise."""
-    w = np.sqrt((1.0 - zeta * zeta).astype(complex))
-    wt = w * tau
-    ep = np.exp((-zeta + 1j * w) * tau)
-    em = np.exp((-zeta - 1j * w) * tau)
-    ec = (0.5 * (ep + em)).real
-    small = np.abs(wt) < 0.5
+
+class _States:
+    """Constants of the bump's states, column ``2 * point + region``.
+
+    Parameters
+    ----------
+    r : ndarray, shape (P,)
+        Frequency ratios [-].
+    zeta : ndarray, shape (P, 2)
+        Damping ratio on the bump by point and region (jounce, rebound) [-].
+    """
+
+    def __init__(self, r: np.ndarray, zeta: np.ndarray) -> None:
+        rr = np.repeat(r, 2)
+        zt = zeta.ravel()
+        s = (1.0 - zt) * (1.0 + zt)
+        w = np.sqrt(np.abs(s))
+        den = 1.0 - rr * rr + 2j * zt * rr
+        exact = den == 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p = np.where(exact, 0.0, -0.5 * rr * rr / den)
+            pm = np.where(exact, -0.5, -0.5 * (1.0 + 2j * zt * rr) / den)
+        q = np.where(exact, 0.25j, 0.0)
+        #: an undamped state too close to resonance for the steady form
+        self.near = (np.abs(den) < 1e-7) & ~exact
+        self.resonant = bool(exact.any())
+        self.special = s <= 0
+        self.any_special = bool(self.special.any())
+        self.c = np.stack([zt, w, rr, p.real, p.imag, pm.real, q.real, q.imag,
+                           0.5 * rr * rr, 0.5 * rr**3, np.abs(p), np.abs(pm), np.abs(q),
+                           self.special.astype(float)])
+
+
+def _basis(zt: np.ndarray, w: np.ndarray, special: np.ndarray | None,
+           tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``ec(tau)`` and ``es(tau)`` of the free motion (see the module docstring).
+
+    ``special`` marks critical and overdamped elements (None: there are none).
+    """
+    e = np.exp(-zt * tau)
+    x = w * tau
+    ec = e * np.cos(x)
     with np.errstate(divide="ignore", invalid="ignore"):
-        big = ((ep - em) / (2j * w)).real
-    x = wt * wt
-    series = 1 - x / 6 * (1 - x / 20 * (1 - x / 42 * (1 - x / 72 * (1 - x / 110 * (
-        1 - x / 156)))))
-    es = np.where(small, (np.exp(-zeta * tau) * tau * series).real, big)
+        es = e * np.sin(x) / w
+    if special is not None:
+        m = np.broadcast_to(special, tau.shape)
+        if m.any():
+            shape = tau.shape
+            zs, ws, ts = (np.broadcast_to(v, shape)[m] for v in (zt, w, tau))
+            ec[m], es[m] = _basis_special(zs, ws, ts)
     return ec, es
 
 
-class _Segments:
-    """Closed-form solutions of the current state of each active point."""
-
-    def __init__(self, r, zeta, during, theta0, z0, v0):
-        self.r, self.zeta, self.during, self.theta0 = r, zeta, during, theta0
-        den = 1.0 - r * r + 2j * zeta * r
-        with np.errstate(divide="ignore", invalid="ignore"):
-            self.p = np.where(during, -0.5 * r * r / den, 0.0)
-        ph = np.exp(1j * r * theta0)
-        zp0 = (self.p * ph).real
-        vp0 = (1j * r * self.p * ph).real
-        self.a = z0 - zp0
-        self.b = v0 - vp0
-        self.resonant = during & (np.abs(den) < 1e-7)
-
-    def derivatives(self, i: np.ndarray, tau: np.ndarray, upto: int = 4) -> list[np.ndarray]:
-        """``z, z', ..., z^(upto)`` and the bump input ``y, y', ...`` at ``tau`` of points ``i``."""
-        zt, r = self.zeta[i], self.r[i]
-        ec, es = _cs(zt, tau)
-        a, b = self.a[i], self.b[i]
-        z = ec * a + es * (b + zt * a)
-        v = ec * b - es * (a + zt * b)
-        th = self.theta0[i] + tau
-        on = self.during[i]
-        e = np.exp(1j * r * th)
-        pe = self.p[i] * e
-        z = z + pe.real
-        v = v + (1j * r * pe).real
-        cos, sin = np.where(on, e.real, 0.0), np.where(on, e.imag, 0.0)
-        ys = [np.where(on, 0.5 * (1 - e.real), 0.0), 0.5 * r * sin, 0.5 * r * r * cos,
-              -0.5 * r**3 * sin, -0.5 * r**4 * cos]
-        zs = [z, v]
-        for k in range(2, upto + 1):
-            zs.append(-zs[k - 2] - 2.0 * zt * zs[k - 1] - ys[k])
-        return zs, ys
+def _basis_special(zt, w, tau):
+    """``ec``, ``es`` at or above critical damping (``w = sqrt(zeta^2 - 1)``)."""
+    x = w * tau
+    e = np.exp(-zt * tau)
+    mu2 = zt + w
+    e1 = np.exp(-tau / mu2)  # the slow mode, -zeta + w = -1 / (zeta + w)
+    e2 = np.exp(-mu2 * tau)
+    small = x < 0.5
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ec = np.where(small, e * np.cosh(np.minimum(x, 0.5)), 0.5 * (e1 + e2))
+        es = np.where(small, e * np.sinh(np.minimum(x, 0.5)) / w, 0.5 * (e1 - e2) / w)
+    es = np.where(w == 0, e * tau, es)
+    return ec, es
 
 
-class _Grids:
-    """Event-search grids per point: the window's, replaced by finer ones where needed."""
+def _free_bounds(zt, w, special, h0, h1, upto: int) -> list[np.ndarray]:
+    """Bounds on ``|h^(k)|``, ``k = 0..upto``, of a free motion from now on.
 
-    def __init__(self, base, rows=None, fine=None, s_fine=None):
-        self.base = base
-        self.extra = {} if not isinstance(base, _Grids) else dict(base.extra)
-        if isinstance(base, _Grids):
-            self.base = base.base
-        if rows is not None:
-            for m, row in enumerate(rows):
-                self.extra[int(row)] = (fine[m], s_fine[m])
-
-    def bracket(self, idx, k, s, sgn):
-        lo, hi, glo, ghi = (np.empty(idx.size) for _ in range(4))
-        for m, (p, kk) in enumerate(zip(idx, k, strict=True)):
-            if int(p) in self.extra:
-                grid, sp = self.extra[int(p)]
-            else:
-                grid, sp = self.base[p], s[p]
-            lo[m], hi[m] = grid[kk], grid[kk + 1]
-            glo[m], ghi[m] = sp[kk] * sgn[p], sp[kk + 1] * sgn[p]
-        return lo, hi, glo, ghi
-
-
-def _exits(seg, loc, tau, zs, sgn, on_edge, r):
-    """First sign change of ``sgn z'`` (> 0 inside the region) on each row's grid.
-
-    Returns the grids, ``s = sgn z'`` on them, whether and where (interval index) the
-    sign changes, and whether an earlier interval could hide a crossing (where ``z''``
-    changes sign and the curvature bound of ``z'`` does not keep it clear).
+    ``(h0, h1)`` are its value and slope now. The energy ``(h^2 + h'^2) / 2`` cannot
+    grow, so ``|h|, |h'| <= R`` and ``h^(k) = -h^(k-2) - 2 zeta h^(k-1)``; below critical
+    damping ``h = Re(c e^(lambda tau))`` with ``|lambda| = 1`` also bounds every
+    derivative by ``|c| = sqrt(h0^2 + ((h1 + zeta h0) / w)^2)``; above it, each of the
+    two real modes is bounded by its own amplitude and rate.
     """
-    s = sgn[:, None] * zs[1]
-    scale = np.abs(seg.a[loc]) + np.abs(seg.b[loc]) + np.abs(seg.p[loc]) * (1 + r)
-    floor = (_NOISE * scale)[:, None]
-    # samples still within rounding of the edge the run started on stay on it
-    start = on_edge[:, None] & (np.cumsum(np.abs(s) > floor, axis=1) == 0)
-    s = np.where(start, 1e-300, s)
-    s[:, 0] = np.where(on_edge, np.abs(s[:, 0]) + 1e-300, s[:, 0])
-    neg = s[:, 1:] <= 0
-    hit = neg.any(axis=1)
-    k = np.argmax(neg, axis=1)
-    n_int = tau.shape[1] - 1
-    ds = sgn[:, None] * zs[2]
-    before = np.arange(n_int)[None, :] < np.where(hit, k, n_int)[:, None]
-    low = np.minimum(s[:, :-1], s[:, 1:])
-    flat = np.sign(ds[:, :-1]) * np.sign(ds[:, 1:]) <= 0
-    hh = tau[:, 1:] - tau[:, :-1]
-    m2 = _bounds(seg, loc)[3] + np.abs(seg.p[loc]) * r**3
-    doubt = (before & flat & (low <= m2[:, None] * hh * hh / 8.0)).any(axis=1)
-    return tau, s, hit, k, doubt
-
-
-def _bounds(seg: _Segments, i: np.ndarray) -> list[np.ndarray]:
-    """Bounds on ``|z_h^(k)|``, ``k = 0..5``, of the free part for all later times.
-
-    Its energy ``(z_h^2 + z_h'^2)/2`` cannot grow, so ``|z_h|, |z_h'| <= R`` with ``R``
-    from the segment's start, and ``z_h^(k) = -z_h^(k-2) - 2 zeta z_h^(k-1)``.
-    """
-    big = np.sqrt(seg.a[i] ** 2 + seg.b[i] ** 2)
+    big = np.sqrt(h0 * h0 + h1 * h1)
     out = [big, big]
-    for _ in range(2, 6):
-        out.append(out[-2] + 2.0 * seg.zeta[i] * out[-1])
-    return out
+    for _ in range(2, upto + 1):
+        out.append(out[-2] + 2.0 * zt * out[-1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        env = np.sqrt(h0 * h0 + ((h1 + zt * h0) / w) ** 2)
+    if special is not None:
+        m = np.broadcast_to(special, h0.shape)
+        if m.any():
+            env = np.where(m, np.inf, env)
+            zs, ws, a, b = (np.broadcast_to(v, h0.shape)[m] for v in (zt, w, h0, h1))
+            mu2 = zs + ws
+            mu1 = 1.0 / mu2
+            with np.errstate(divide="ignore", invalid="ignore"):
+                c2 = np.abs((b + mu1 * a) / (2.0 * ws))
+                c1 = np.abs((mu2 * a + b) / (2.0 * ws))
+            for k in range(upto + 1):
+                modal = np.where(ws > 0, c1 * mu1**k + c2 * mu2**k, np.inf)
+                o = out[k].copy()
+                o[m] = np.minimum(o[m], modal)
+                out[k] = o
+    env = np.where(np.isfinite(env), env, np.inf)
+    return [np.minimum(o, env) for o in out]
 
 
-def _outputs(zs, ys, zt, order: int) -> np.ndarray:
-    """Derivative ``order`` (0-2) of each output of :data:`OUTPUTS`: shape (4, ...).
+def _motion(g: np.ndarray, theta0, a, b, tau, special: bool, resonant: bool):
+    """The motion of a bump state ``g`` (rows of :class:`_States`) at ``tau``.
 
-    ``x'' = z'' + y''``, ``x = z + y``, ``z``, ``z'``; needs ``zs`` up to ``order + 2``.
+    Returns ``z, z', A = x'', A', X = x, X' (= z + y, z' + y'), y'', y''', h0, h1`` (the
+    last two the free part and its slope).
     """
-    k = order
-    return np.stack([zs[k + 2] + ys[k + 2], zs[k] + ys[k], zs[k], zs[k + 1]])
+    zt, w, r = g[_ZETA], g[_W], g[_R]
+    ec, es = _basis(zt, w, g[_SPECIAL] > 0 if special else None, tau)
+    h0 = a * ec + (b + zt * a) * es
+    h1 = b * ec - (a + zt * b) * es
+    th = theta0 + tau
+    c = np.cos(r * th)
+    s = np.sin(r * th)
+    pr, pi, pmr = g[_PR], g[_PI], g[_PMR]
+    if resonant:
+        qr, qi = g[_QR], g[_QI]
+        pr, pi, pmr = pr + qr * th, pi + qi * th, pmr + qr * th
+        qe = qr * c - qi * s
+    z = h0 + (pr * c - pi * s)
+    zd = h1 - r * (pr * s + pi * c)
+    x = h0 + (pmr * c - pi * s) + 0.5
+    xd = h1 - r * (pmr * s + pi * c)
+    if resonant:
+        zd = zd + qe
+        xd = xd + qe
+    ydd = g[_RH2] * c
+    yddd = -g[_RH3] * s
+    acc = -z - 2.0 * zt * zd
+    return z, zd, acc, x, xd, ydd, yddd, h0, h1
+
+
+def _forced_start(g: np.ndarray, theta0, resonant: bool):
+    """Value and slope of the steady part ``Re(U e^(i r theta))`` at ``theta0``."""
+    r = g[_R]
+    c = np.cos(r * theta0)
+    s = np.sin(r * theta0)
+    pr, pi = g[_PR], g[_PI]
+    if resonant:
+        pr, pi = pr + g[_QR] * theta0, pi + g[_QI] * theta0
+    zp = pr * c - pi * s
+    zpd = -r * (pr * s + pi * c)
+    if resonant:
+        zpd = zpd + (g[_QR] * c - g[_QI] * s)
+    return zp, zpd
+
+
+def _forced_bounds(g: np.ndarray, theta_max, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds on ``|d^k/dtheta^k|`` of the steady part and of it plus ``y``, up to
+    ``theta_max``."""
+    r = g[_R]
+    amp, ampm, qa = g[_AMP], g[_AMPM], g[_QAMP]
+    rk = r**k
+    extra = k * r ** (k - 1) * qa + rk * qa * theta_max
+    return rk * amp + extra, rk * ampm + extra
+
+
+# --------------------------------------------------------------------------- stage 1
+
+
+def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
+    """Segments of the jounce/rebound points ``pts`` on the bump, switch by switch.
+
+    Returns the segments ``(point, state, theta0, length, a, b)``, the switch counts,
+    the end state ``(z, v, region, on_edge)`` at ``T`` and the mask of failed points
+    (all arrays over every point; only ``pts`` are filled).
+    """
+    n = r.size
+    theta = np.zeros(n)
+    z = np.zeros(n)
+    v = np.zeros(n)
+    region = np.zeros(n, int)  # 0 jounce: z''(0) = -r^2 / 2 < 0 moves into z' < 0
+    on_edge = np.ones(n, bool)
+    level = np.zeros(n, int)
+    switches = np.zeros(n, int)
+    bad = np.zeros(n, bool)
+    special, resonant = states.any_special, states.resonant
+    segs: list[tuple] = []
+    frac = np.linspace(0.0, 1.0, _SW_WINDOW + 1)
+    jj = np.arange(_SW_WINDOW)
+    active = pts.copy()
+    rounds = 0
+    while active.size:
+        rounds += 1
+        if rounds > _MAX_ROUNDS:
+            bad[active] = True
+            break
+        i = active
+        reg = region[i]
+        col = 2 * i + reg
+        g = states.c[:, col]
+        th0 = theta[i]
+        zp0, zpd0 = _forced_start(g, th0, resonant)
+        a = z[i] - zp0
+        b = v[i] - zpd0
+        sgn = np.where(reg == 0, -1.0, 1.0)
+        rate = np.maximum(g[_R], 1.0)
+        h = TWO_PI / (_SW_PER_PERIOD * rate) / float(_SUB) ** level[i]
+        length = np.minimum(big_t[i] - th0, _SW_WINDOW * h)
+        tau = length[:, None] * frac[None, :]
+        gg = g[:, :, None]
+        zz, zd, acc, _, _, ydd, _, h0, h1 = _motion(gg, th0[:, None], a[:, None], b[:, None],
+                                                    tau, special, resonant)
+        zdd = acc - ydd
+        s = sgn[:, None] * zd
+        ds = sgn[:, None] * zdd
+        s[:, 0] = np.where(on_edge[i], 0.0, s[:, 0])
+        # bounds on |z'''| and |z''''| over each interval, from its left end
+        fb = _free_bounds(gg[_ZETA], gg[_W], gg[_SPECIAL] > 0 if special else None,
+                          h0[:, :-1], h1[:, :-1], 4)
+        f3, _ = _forced_bounds(g, th0 + length, 3)
+        f4, _ = _forced_bounds(g, th0 + length, 4)
+        hh = (length / _SW_WINDOW)[:, None]
+        lim3 = (fb[3] + f3[:, None]) * hh * hh / 8.0
+        lim4 = (fb[4] + f4[:, None]) * hh * hh / 8.0
+        neg = s[:, 1:] <= 0.0
+        hit = neg.any(axis=1)
+        k = np.where(hit, np.argmax(neg, axis=1), _SW_WINDOW)
+        dsa, dsb = ds[:, :-1], ds[:, 1:]
+        mono = (dsa * dsb > 0.0) & (np.minimum(np.abs(dsa), np.abs(dsb)) > lim4)
+        clear = (np.minimum(s[:, :-1], s[:, 1:]) > lim3) | mono
+        kk = k[:, None]
+        cert = np.where(jj < kk, clear, np.where(jj == kk, mono, True))
+        # on an edge the motion must first move into the region
+        cert[:, 0] &= ~(on_edge[i] & (k == 0))
+        doubt = ~cert.all(axis=1)
+        jd = np.argmax(~cert, axis=1)
+        rows = np.arange(i.size)
+        t_end = np.where(doubt, tau[rows, jd], length)
+        newton = np.flatnonzero(hit & ~doubt)
+        if newton.size:
+            kn = k[newton]
+            lo, hi = tau[newton, kn], tau[newton, kn + 1]
+            glo, ghi = s[newton, kn], s[newton, kn + 1]
+            gn = g[:, newton]
+            t0n, an, bn, sg = th0[newton], a[newton], b[newton], sgn[newton]
+
+            def slope(e, t, gn=gn, t0n=t0n, an=an, bn=bn, sg=sg):
+                m = _motion(gn[:, e], t0n[e], an[e], bn[e], t, special, resonant)
+                return sg[e] * m[1], sg[e] * (m[2] - m[5])
+
+            root, _, _, _ = bracketed_newton(slope, lo, hi, glo, ghi, step_tol=1e-15,
+                                             width_tol=4e-16, max_iter=_NEWTON_ITER)
+            t_end[newton] = root
+        ze, vd, acce, _, _, ydde, _, _, _ = _motion(g, th0, a, b, t_end, special, resonant)
+        moved = t_end > 0.0
+        keep = np.flatnonzero(moved)
+        if keep.size:
+            segs.append((i[keep], col[keep], th0[keep], t_end[keep], a[keep], b[keep]))
+        z[i] = ze
+        v[i] = vd
+        theta[i] = th0 + t_end
+        level[i] = np.where(doubt, level[i] + 1, np.maximum(level[i] - 1, 0))
+        bad[i] |= level[i] > _SW_LEVELS
+        on_edge[i] &= ~moved
+        sw = newton
+        if sw.size:
+            gi = i[sw]
+            zdd_e = (acce - ydde)[sw]
+            tangent = np.abs(zdd_e) <= 1e-9 * (np.abs(ze[sw]) + np.abs(zdd_e) + 1e-300)
+            bad[gi[tangent]] = True
+            ok = ~tangent
+            region[gi[ok]] = 1 - region[gi[ok]]
+            v[gi[ok]] = 0.0
+            on_edge[gi[ok]] = True
+            switches[gi[ok]] += 1
+        over = theta[i] >= big_t[i] * (1.0 - 1e-15)
+        theta[i[over]] = big_t[i[over]]
+        active = i[~over & ~bad[i]]
+    return segs, switches, (z, v, region, on_edge), bad
+
+
+# --------------------------------------------------------------------------- stage 2
+
+
+def _group_first_max(val: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per group of columns (``starts``) and row: the largest value and its first column."""
+    best = np.maximum.reduceat(val, starts, axis=1)
+    size = val.shape[1]
+    counts = np.diff(np.append(starts, size))
+    grp = np.repeat(np.arange(starts.size), counts)
+    idx = np.where(val == best[:, grp], np.arange(size)[None, :], size)
+    first = np.minimum.reduceat(idx, starts, axis=1)
+    return best, first
+
+
+def _improve(best, when, key, val, t) -> None:
+    """``best[key] = val`` (and ``when[key] = t``) where larger; the first best per key."""
+    if not key.size:
+        return
+    order = np.lexsort((t, -val, key))
+    ks = key[order]
+    first = np.ones(ks.size, bool)
+    first[1:] = ks[1:] != ks[:-1]
+    sel = order[first]
+    kk = key[sel]
+    up = val[sel] > best[kk]
+    best[kk[up]] = val[sel][up]
+    when[kk[up]] = t[sel][up]
+
+
+def _outputs_at(sg, tau, special, resonant):
+    """Each output, its slope and its curvature at ``tau`` of segments ``sg``: (3, 4, m)
+    plus the free part ``h0, h1``."""
+    g, th0, a, b = sg
+    zz, zd, acc, x, xd, ydd, yddd, h0, h1 = _motion(g, th0, a, b, tau, special, resonant)
+    zdd = acc - ydd
+    accd = -zd - 2.0 * g[_ZETA] * zdd
+    zddd = accd - yddd
+    accdd = -zdd - 2.0 * g[_ZETA] * zddd
+    q = np.stack([np.stack([acc, x, zz, zd]), np.stack([accd, xd, zd, zdd]),
+                  np.stack([accdd, acc, zdd, zddd])])
+    return q, h0, h1
+
+
+def _third_bounds(g, h0, h1, theta_max, special) -> np.ndarray:
+    """Bounds on ``|q'''|`` of each output from now to ``theta_max``: shape (4, m)."""
+    fb = _free_bounds(g[_ZETA], g[_W], g[_SPECIAL] > 0 if special else None, h0, h1, 5)
+    f3, x3 = _forced_bounds(g, theta_max, 3)
+    f4, _ = _forced_bounds(g, theta_max, 4)
+    _, x5 = _forced_bounds(g, theta_max, 5)
+    return np.stack([fb[5] + x5, fb[3] + x3, fb[3] + f3, fb[4] + f4])
+
+
+def _bump_extremes(n, r, states: _States, seg):
+    """Largest ``|q|`` of each output on the bump and its time, for every point.
+
+    ``seg`` holds the segments ``(point, state, theta0, length, a, b)`` sorted by point
+    and time. Returns the magnitudes and times (``theta``), shape (4, P), the value and
+    slope at the bump's end of each point's last segment, and the mask of points that
+    could not be certified.
+    """
+    sp, sc, s0, sl, sa, sb = seg
+    special, resonant = states.any_special, states.resonant
+    nseg = sp.size
+    h = TWO_PI / (_PER_PERIOD * np.maximum(r[sp], 1.0))
+    nint = np.maximum(np.ceil(sl / h), 1.0).astype(int)
+    cnt = nint + 1
+    start = np.concatenate([[0], np.cumsum(cnt)[:-1]])
+    size = int(cnt.sum())
+    of = np.repeat(np.arange(nseg), cnt)
+    loc = np.arange(size) - start[of]
+    tau = (loc / nint[of]) * sl[of]
+    g = states.c[:, sc[of]]
+    sg = (g, s0[of], sa[of], sb[of])
+    q, h0, h1 = _outputs_at(sg, tau, special, resonant)
+    mag = np.abs(q[0])
+    pt = sp[of]
+    pstart = np.flatnonzero(np.r_[True, pt[1:] != pt[:-1]])
+    best, first = _group_first_max(mag, pstart)
+    best = best.ravel()  # key = output * n + point
+    when = (s0[of] + tau)[first].ravel()
+    # the bump's end: last sample of each point
+    last = np.append(pstart[1:], size) - 1
+    end_state = (q[0, 2, last], q[0, 3, last])
+    # intervals
+    ia = np.flatnonzero(loc < nint[of])
+    ib = ia + 1
+    width = tau[ib] - tau[ia]
+    tmax = (s0[of] + sl[of])[ia]
+    ga = g[:, ia]
+    m3 = _third_bounds(ga, h0[ia], h1[ia], tmax, special)
+    qa, qb = q[0][:, ia], q[0][:, ib]
+    da, db = q[1][:, ia], q[1][:, ib]
+    ca, cb = q[2][:, ia], q[2][:, ib]
+    w1 = width[None, :]
+    w2 = 0.5 * w1 * w1
+    cub = m3 * w1 * w2 / 3.0
+    up = np.minimum(qa + np.maximum(da, 0.0) * w1 + np.maximum(ca, 0.0) * w2,
+                    qb + np.maximum(-db, 0.0) * w1 + np.maximum(cb, 0.0) * w2) + cub
+    low = np.maximum(qa + np.minimum(da, 0.0) * w1 + np.minimum(ca, 0.0) * w2,
+                     qb + np.minimum(-db, 0.0) * w1 + np.minimum(cb, 0.0) * w2) - cub
+    scale = (np.abs(sa) + np.abs(sb) + states.c[_AMP, sc] + 1e-300)[of][ia]
+    keys = np.arange(4)[:, None] * n + pt[ia][None, :]
+    noise = _NOISE * (np.abs(qa) + np.abs(qb) + scale[None, :])
+    o, m = np.nonzero(np.maximum(up, -low) > best[keys] + noise)
+    bad = np.zeros(n, bool)
+    if not o.size:
+        return best.reshape(4, n), when.reshape(4, n), end_state, bad
+    # the work list: (output, interval) with both ends' values
+    e_seg = of[ia[m]]
+    wl = dict(o=o, seg=e_seg, ta=tau[ia[m]], tb=tau[ib[m]],
+              qa=qa[o, m], qb=qb[o, m], da=da[o, m], db=db[o, m], ca=ca[o, m],
+              cb=cb[o, m], m3=m3[o, m])
+    sst = (states.c[:, sc], s0, sa, sb)
+    for depth in range(_DEPTH + 1):
+        wl, dbad = _refine(wl, n, sp, sst, s0, sl, best, when, special, resonant,
+                           depth == _DEPTH)
+        bad[dbad] = True
+        if wl is None:
+            break
+    return best.reshape(4, n), when.reshape(4, n), end_state, bad
+
+
+def _refine(wl, n, sp, sst, s0, sl, best, when, special, resonant, last: bool):
+    """One level of the interval work list: discard, solve, split or subdivide.
+
+    Returns the next level's work list (None if empty) and the points given up.
+    """
+    o, seg = wl["o"], wl["seg"]
+    ta, tb = wl["ta"], wl["tb"]
+    qa, qb, da, db, ca, cb, m3 = (wl[k] for k in ("qa", "qb", "da", "db", "ca", "cb", "m3"))
+    w = tb - ta
+    key = o * n + sp[seg]
+    up = np.minimum(cubic_max(qa, da, ca, m3, w), cubic_max(qb, -db, cb, m3, w))
+    low = -np.minimum(cubic_max(-qa, -da, -ca, m3, w), cubic_max(-qb, db, -cb, m3, w))
+    g_all, t0_all, a_all, b_all = sst
+    scale = np.abs(a_all[seg]) + np.abs(b_all[seg]) + g_all[_AMP, seg] + 1e-300
+    noise = _NOISE * (np.abs(qa) + np.abs(qb) + scale)
+    keep = np.flatnonzero(np.maximum(up, -low) > best[key] + noise)
+    if not keep.size:
+        return None, np.zeros(0, int)
+    if last:
+        return None, np.unique(sp[seg[keep]])
+    o, seg, ta, tb, key = o[keep], seg[keep], ta[keep], tb[keep], key[keep]
+    qa, qb, da, db, ca, cb, m3 = (x[keep] for x in (qa, qb, da, db, ca, cb, m3))
+    cross = (da > 0) != (db > 0)
+    cross &= (da != 0) & (db != 0)
+    parts = []
+    ci = np.flatnonzero(cross)
+    if ci.size:
+        oc, sc_ = o[ci], seg[ci]
+        gc = g_all[:, sc_]
+        sgc = (gc, t0_all[sc_], a_all[sc_], b_all[sc_])
+        cols = np.arange(ci.size)
+
+        def slope(e, t, oc=oc, sgc=sgc):
+            gq, t0q, aq, bq = sgc
+            qq, _, _ = _outputs_at((gq[:, e], t0q[e], aq[e], bq[e]), t, special, resonant)
+            return qq[1][oc[e], np.arange(e.size)], qq[2][oc[e], np.arange(e.size)]
+
+        root, _, _, _ = bracketed_newton(slope, ta[ci], tb[ci], da[ci], db[ci],
+                                         step_tol=1e-15, width_tol=4e-16,
+                                         max_iter=_NEWTON_ITER)
+        qq, h0r, h1r = _outputs_at(sgc, root, special, resonant)
+        vr = qq[0][oc, cols]
+        _improve(best, when, key[ci], np.abs(vr), t0_all[sc_] + root)
+        cr = qq[2][oc, cols]
+        zero = np.zeros(ci.size)
+        # both sides of the root, checked again at the next level
+        parts.append(dict(o=oc, seg=sc_, ta=ta[ci], tb=root, qa=qa[ci], qb=vr, da=da[ci],
+                          db=zero, ca=ca[ci], cb=cr, m3=m3[ci]))
+        parts.append(dict(o=oc, seg=sc_, ta=root, tb=tb[ci], qa=vr, qb=qb[ci], da=zero,
+                          db=db[ci], ca=cr, cb=cb[ci], m3=m3[ci]))
+    si = np.flatnonzero(~cross)
+    if si.size:
+        os_, ss = o[si], seg[si]
+        frac = np.linspace(0.0, 1.0, _SUB + 1)
+        sub = ta[si, None] + (tb[si] - ta[si])[:, None] * frac[None, :]
+        sub[:, -1] = tb[si]
+        gs = g_all[:, ss]
+        sgs = (gs[:, :, None], t0_all[ss][:, None], a_all[ss][:, None], b_all[ss][:, None])
+        qq, h0s, h1s = _outputs_at(sgs, sub, special, resonant)
+        rows = np.arange(si.size)
+        qv = qq[:, os_, rows, :]  # (3, m, SUB + 1)
+        _improve(best, when, np.repeat(key[si], _SUB + 1), np.abs(qv[0]).ravel(),
+                 (t0_all[ss][:, None] + sub).ravel())
+        tmax = (s0[ss] + sl[ss])[:, None]
+        m3s = _third_bounds(gs[:, :, None], h0s[:, :-1], h1s[:, :-1], tmax, special)
+        m3s = m3s[os_, rows, :]
+        rep = np.repeat
+        parts.append(dict(o=rep(os_, _SUB), seg=rep(ss, _SUB), ta=sub[:, :-1].ravel(),
+                          tb=sub[:, 1:].ravel(), qa=qv[0][:, :-1].ravel(),
+                          qb=qv[0][:, 1:].ravel(), da=qv[1][:, :-1].ravel(),
+                          db=qv[1][:, 1:].ravel(), ca=qv[2][:, :-1].ravel(),
+                          cb=qv[2][:, 1:].ravel(), m3=m3s.ravel()))
+    nxt = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    return nxt, np.zeros(0, int)
+
+
+# --------------------------------------------------------------------------- stage 3
+
+
+def _coefficients(zt, a, b):
+    """``(alpha, beta)`` of each output ``q = alpha ec + beta es`` of the free motion
+    from ``(a, b)``: shape (2, 4, ...)."""
+    za = zt * a
+    zb = zt * b
+    beta_z = b + za
+    alpha = np.stack([-a - 2.0 * zb, a, a, b])
+    beta = np.stack([za + (2.0 * zt * zt - 1.0) * b, beta_z, beta_z, -(a + zb)])
+    return alpha, beta
+
+
+def _first_zero(zt, w, special, alpha, beta) -> np.ndarray:
+    """First ``tau > 0`` where ``alpha C + beta S = 0`` (``C = e^(zeta tau) ec``, ``S =
+    e^(zeta tau) es``); inf if none."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t0 = -alpha / beta
+        x = np.arctan(w * t0)
+        x = np.where(x > 0.0, x, x + np.pi)
+        x = np.where(np.isfinite(x), x, 0.5 * np.pi)
+        tau = x / w
+        if special is not None:
+            m = np.broadcast_to(special, tau.shape)
+            if m.any():
+                ws = np.broadcast_to(w, tau.shape)
+                u = ws * t0
+                ok = (t0 > 0.0) & (u < 1.0)
+                hyp = np.where(ws > 0, np.arctanh(np.where(ok, u, 0.0)) / ws, t0)
+                tau = np.where(m, np.where(ok, hyp, np.inf), tau)
+    return tau
+
+
+def _free_extremes(zt, w, special, a, b, end):
+    """Candidates of the free motion from ``(a, b)`` over ``[0, end]``.
+
+    Returns values and times, each shape (3, 4, m): the start, the first zero of each
+    output's slope (NaN if not before ``end``) and the end (NaN if ``end`` is inf).
+    """
+    alpha, beta = _coefficients(zt, a, b)
+    d_alpha = beta - zt * alpha
+    d_beta = -((1.0 - zt) * (1.0 + zt) * alpha + zt * beta)
+    t1 = _first_zero(zt, w, special, d_alpha, d_beta)
+    inside = t1 < end
+    t1 = np.where(inside, t1, 0.0)
+    ec, es = _basis(zt, w, special, t1)
+    v1 = np.where(inside, alpha * ec + beta * es, np.nan)
+    fin = np.isfinite(end)
+    te = np.where(fin, end, 0.0)
+    ec, es = _basis(zt, w, special, te)
+    ve = np.where(fin, alpha * ec + beta * es, np.nan)
+    zeros = np.zeros_like(alpha)
+    vals = np.stack([alpha, v1, np.broadcast_to(ve, alpha.shape)])
+    times = np.stack([zeros, np.where(inside, t1, np.nan),
+                      np.broadcast_to(np.where(fin, te, np.nan), alpha.shape)])
+    return vals, times
+
+
+def _after(zeta_after: np.ndarray, switching: np.ndarray, z0, v0, region, on_edge):
+    """Largest ``|q|`` of each output after the bump and its time after ``T``.
+
+    ``zeta_after`` (P, 2) by region; ``switching`` marks the jounce/rebound points.
+    Returns magnitudes and times, shape (4, P), and the mask of inconsistent points.
+    """
+    n = z0.size
+    z0 = z0.astype(float)
+    v0 = v0.astype(float)
+    region = region.copy()
+    scale = np.abs(z0) + np.abs(v0) + 1e-300
+    tiny = np.abs(v0) <= 1e-12 * scale
+    # a switch at the bump's end: the motion leaves the edge into the region z'' points to
+    rest = switching & (on_edge | tiny)
+    v0 = np.where(rest, 0.0, v0)
+    region = np.where(rest, np.where(z0 > 0.0, 0, 1), region)
+    sgn = np.where(region == 0, -1.0, 1.0)
+    bad = switching & ~rest & (sgn * v0 < 0.0)
+    cols = np.arange(n)
+    zt = zeta_after[cols, region]
+    s = (1.0 - zt) * (1.0 + zt)
+    w = np.sqrt(np.abs(s))
+    special = s <= 0
+    spc = special if special.any() else None
+    # free segment: to the first zero of z' for a switching point, else for ever
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_exit = _first_zero(zt, w, spc, v0, -(z0 + zt * v0))
+    with np.errstate(divide="ignore"):
+        half = np.where(special, np.inf, np.pi / w)
+    end0 = np.where(switching, np.where(rest, half, t_exit), np.inf)
+    vals, times = _free_extremes(zt, w, spc, z0, v0, end0)
+    cand_v = [vals]
+    cand_t = [times]
+    if switching.any():
+        # two half cycles from rest: later ones are copies scaled by e^(-zeta pi / w)
+        fin = np.isfinite(end0)
+        te = np.where(fin, end0, 0.0)
+        ec, es = _basis(zt, w, spc, te)
+        zs = z0 * ec + (v0 + zt * z0) * es
+        start = np.where(fin, te, np.nan)
+        reg = region
+        for _ in range(2):
+            reg = np.where(zs > 0.0, 0, 1)
+            zh = zeta_after[cols, reg]
+            sh = (1.0 - zh) * (1.0 + zh)
+            wh = np.sqrt(np.abs(sh))
+            sph = sh <= 0
+            sph_c = sph if sph.any() else None
+            with np.errstate(divide="ignore"):
+                endh = np.where(sph, np.inf, np.pi / wh)
+            on = switching & np.isfinite(start)
+            za = np.where(on, zs, 0.0)
+            vh, th = _free_extremes(zh, wh, sph_c, za, np.zeros(n), endh)
+            vh = np.where(on, vh, np.nan)
+            cand_v.append(vh)
+            cand_t.append(th + start)
+            fe = np.isfinite(endh) & on
+            ec, es = _basis(zh, wh, sph_c, np.where(fe, endh, 0.0))
+            zs = za * (ec + zh * es)
+            start = np.where(fe, start + endh, np.nan)
+    vals = np.abs(np.concatenate(cand_v))
+    times = np.concatenate(cand_t)
+    pick = np.argmax(np.where(np.isnan(vals), -1.0, vals), axis=0)
+    mag = np.take_along_axis(vals, pick[None], axis=0)[0]
+    when = np.take_along_axis(times, pick[None], axis=0)[0]
+    return mag, when, bad
+
+
+# --------------------------------------------------------------------------- sweep
 
 
 def sweep(r: np.ndarray, zeta_table: np.ndarray, edges: bool) -> tuple[dict, np.ndarray]:
@@ -170,281 +670,70 @@ def sweep(r: np.ndarray, zeta_table: np.ndarray, edges: bool) -> tuple[dict, np.
     Parameters
     ----------
     r : ndarray, shape (P,)
-        Frequency ratios.
+        Frequency ratios [-].
     zeta_table : ndarray, shape (P, 2, 2)
-        Damping ratio by point, phase (during, after) and region (jounce, rebound).
+        Damping ratio [-] by point, phase (during, after) and region (jounce, rebound).
     edges : bool
         Whether the law switches at ``z' = 0`` (jounce/rebound).
 
     Returns
     -------
     dict, ndarray
-        ``{"vmax", "vmin", "tmax", "tmin"}`` arrays of shape (2, 4, P) (phase, output,
-        point; times in ``theta``), ``switches`` (P,: switches on the bump); and the
-        mask of points to redo.
+        ``"peak"`` and ``"time"``, shape (2, 4, P): the largest ``|q|`` of each output
+        of :data:`OUTPUTS` (normalised: accelerations over ``wn^2 hb``, displacements
+        over ``hb``, velocities over ``wn hb``) during and after the bump and its time
+        ``theta = wn t`` [-]; ``"switches"``, shape (P,), the switches on the bump; and
+        the mask of points to solve one at a time.
     """
+    r = np.asarray(r, float)
     n = r.size
-    vmax = np.full((2, 4, n), -np.inf)
-    vmin = np.full((2, 4, n), np.inf)
-    tmax = np.zeros((2, 4, n))
-    tmin = np.zeros((2, 4, n))
-    redo = np.zeros(n, bool)
+    big_t = TWO_PI / r
+    zeta_table = np.asarray(zeta_table, float)
+    states = _States(r, zeta_table[:, 0, :])
+    bad = states.near.reshape(n, 2).any(axis=1)
+    switching = edges & np.any(zeta_table[:, 0, :] != 0.0, axis=1)
+    switching_after = edges & np.any(zeta_table[:, 1, :] != 0.0, axis=1)
+    sw_pts = np.flatnonzero(switching & ~bad)
+    one = np.flatnonzero(~switching & ~bad)
+    parts = []
     switches = np.zeros(n, int)
-    end = TWO_PI / r
-    theta = np.zeros(n)
-    z = np.zeros(n)
-    v = np.zeros(n)
-    phase = np.zeros(n, int)
-    region = np.zeros(n, int)  # 0 jounce (v < 0 first: the base pushes up), 1 rebound
-    on_edge = np.full(n, edges)
-    after_max = zeta_table[:, 1, :].max(axis=1)
-    null = np.all(zeta_table == 0.0, axis=2)  # (point, phase)
-    periodic_left = np.where(after_max == 0.0, TWO_PI, np.inf)  # undamped after the bump
-    active = np.arange(n)
-    stalled = np.zeros(n, int)  # consecutive rounds without progress
-    rounds = 0
-    while active.size:
-        rounds += 1
-        if rounds > 5000:
-            redo[active] = True
-            break
-        i = active
-        zt = zeta_table[i, phase[i], region[i]]
-        during = phase[i] == 0
-        seg = _Segments(r[i], zt, during, theta[i], z[i], v[i])
-        bad = seg.resonant
-        rate = np.maximum(np.where(during, r[i], 1.0), np.maximum(1.0, 2.0 * zt))
-        h = TWO_PI / (_PER_PERIOD * rate)
-        length = _WINDOW * h
-        length = np.where(during, np.minimum(length, end[i] - theta[i]), length)
-        frac = np.linspace(0.0, 1.0, _WINDOW + 1)
-        tau = length[:, None] * frac[None, :]
-        ii = np.broadcast_to(np.arange(i.size)[:, None], tau.shape)
-        zs, ys = seg.derivatives(ii, tau, 3)
-        # first switch: the state's sign of z' is lost
-        t_end = length.copy()
-        hit = np.zeros(i.size, bool)
-        if edges:
-            sgn = np.where(region[i] == 0, -1.0, 1.0)
-            loc = np.arange(i.size)
-            base, s, hit_l, k_l, doubt = _exits(seg, loc, tau, zs, sgn, on_edge[i], r[i])
-            # a law that exerts no force at all has nothing to switch (one state)
-            switching = ~null[i, phase[i]]
-            hit_l &= switching
-            doubt &= switching
-            grid = _Grids(base)
-            # a doubtful interval is searched again on finer grids
-            for level in range(1, 4):
-                again = np.flatnonzero(doubt & switching)
-                if not again.size:
-                    break
-                fine = length[again, None] * np.linspace(0.0, 1.0, _WINDOW * _SUB**level
-                                                         + 1)[None, :]
-                zz_f, _ = seg.derivatives(np.broadcast_to(again[:, None], fine.shape), fine, 3)
-                g2, s2, h2, k2, d2 = _exits(seg, again, fine, zz_f, sgn[again],
-                                            on_edge[i][again], r[i][again])
-                hit_l[again], k_l[again], doubt[again] = h2, k2, d2
-                grid = _Grids(grid, again, g2, s2)
-            bad |= doubt
-            hit = hit_l
-            if hit.any():
-                hi_idx = np.flatnonzero(hit & ~bad)
-                kk = k_l[hi_idx]
-                lo_t, hi_t, glo, ghi = grid.bracket(hi_idx, kk, s, sgn)
-
-                def slope(aa, t, hi_idx=hi_idx, seg=seg):
-                    zz, _ = seg.derivatives(hi_idx[aa], t, 2)
-                    return zz[1], zz[2]
-
-                root, _, _, _ = bracketed_newton(slope, lo_t, hi_t, glo, ghi,
-                                                 step_tol=2e-16, width_tol=4e-16,
-                                                 max_iter=80)
-                t_end[hi_idx] = root
-        # extremes over [0, t_end]: the grid's samples before t_end, t_end itself, and
-        # the roots of each output's derivative
-        inside = tau < t_end[:, None]
-        zt_b = zt[:, None]
-        q0 = _outputs(zs, ys, zt_b, 0)
-        q1 = _outputs(zs, ys, zt_b, 1)
-        zse, yse = seg.derivatives(np.arange(i.size), t_end, 4)
-        e0 = _outputs(zse, yse, zt, 0)
-        e1 = _outputs(zse, yse, zt, 1)
-        qv = np.concatenate([np.where(inside[None], q0, np.nan), e0[:, :, None]], axis=2)
-        qd = np.concatenate([np.where(inside[None], q1, np.nan), e1[:, :, None]], axis=2)
-        tt = np.concatenate([tau, t_end[:, None]], axis=1)
-        # compact: the samples inside followed by t_end (NaN pad after)
-        order = np.argsort(~np.concatenate([inside, np.ones((i.size, 1), bool)], axis=1),
-                           axis=1, kind="stable")
-        qv = np.take_along_axis(qv, order[None], axis=2)
-        qd = np.take_along_axis(qd, order[None], axis=2)
-        tt = np.take_along_axis(tt, order, axis=1)
-        valid = np.isfinite(qv[0])
-        ph = phase[i]
-        _update(vmax, vmin, tmax, tmin, ph, i, qv, tt, theta[i], valid)
-        bad |= _interior(seg, vmax, vmin, tmax, tmin, ph, i, qv, qd, tt, theta[i], valid, zt)
-        # a point that does not advance (a switch found at its own start) is handed over
-        still = t_end <= 1e-12 * np.maximum(1.0, np.abs(theta[i]))
-        stalled[i] = np.where(still, stalled[i] + 1, 0)
-        bad |= stalled[i] >= 3
-        # advance
-        z[i], v[i] = zse[0], zse[1]
-        theta[i] = theta[i] + t_end
-        on_edge[i] = False
-        if edges:
-            sw = np.flatnonzero(hit & ~bad)
-            if sw.size:
-                g = i[sw]
-                # the trajectory crosses: z'' must not vanish there (else a tangency)
-                zz2 = zse[2][sw]
-                tangent = np.abs(zz2) <= 1e-9 * (np.abs(zse[0][sw]) + np.abs(zse[2][sw])
-                                                 + 1e-300)
-                bad[sw[tangent]] = True
-                g = g[~tangent]
-                region[g] = np.where(zz2[~tangent] > 0, 1, 0)
-                v[g] = 0.0
-                on_edge[g] = True
-                switches[g] += phase[g] == 0
-        to_after = np.flatnonzero((phase[i] == 0) & ~hit & (theta[i] >= end[i] * (1 - 1e-15)))
-        if to_after.size:
-            g = i[to_after]
-            theta[g] = end[g]
-            phase[g] = 1
-        done = np.zeros(i.size, bool)
-        aft = np.flatnonzero((phase[i] == 1) & ~np.isin(np.arange(i.size), to_after))
-        if aft.size:
-            g = i[aft]
-            energy = 0.5 * (z[g] ** 2 + v[g] ** 2)
-            root2e = np.sqrt(2.0 * energy)
-            bound = root2e[None, :] * np.array([1.0, 1.0, 1.0, 1.0])[:, None]
-            bound[0] *= np.sqrt(1.0 + 4.0 * after_max[g] ** 2)
-            peak = np.maximum(np.maximum(vmax[:, :, g], -vmin[:, :, g]).max(axis=0), 0.0)
-            resid = np.maximum(vmax[1][:, g], -vmin[1][:, g])
-            settled = np.all(bound <= np.maximum(resid, 1e-9 * peak), axis=0)
-            periodic_left[g] -= t_end[aft]
-            settled |= periodic_left[g] <= 0
-            done[aft] = settled
-        done |= bad
-        redo[i[bad]] = True
-        active = i[~done]
-    return {"vmax": vmax, "vmin": vmin, "tmax": tmax, "tmin": tmin, "switches": switches}, redo
-
-
-def _update(vmax, vmin, tmax, tmin, ph, i, qv, tt, t0, valid) -> None:
-    big = np.where(valid[None], qv, -np.inf)
-    small = np.where(valid[None], qv, np.inf)
-    jmax = np.argmax(big, axis=2)
-    jmin = np.argmin(small, axis=2)
-    hi = np.take_along_axis(big, jmax[..., None], axis=2)[..., 0]
-    lo = np.take_along_axis(small, jmin[..., None], axis=2)[..., 0]
-    thi = t0[None, :] + np.take_along_axis(tt, jmax.T, axis=1).T
-    tlo = t0[None, :] + np.take_along_axis(tt, jmin.T, axis=1).T
-    for p in (0, 1):
-        sel = ph == p
-        if not sel.any():
-            continue
-        cols = i[sel]
-        cur = vmax[p][:, cols]
-        upd = hi[:, sel] > cur
-        vmax[p][:, cols] = np.where(upd, hi[:, sel], cur)
-        tmax[p][:, cols] = np.where(upd, thi[:, sel], tmax[p][:, cols])
-        cur = vmin[p][:, cols]
-        upd = lo[:, sel] < cur
-        vmin[p][:, cols] = np.where(upd, lo[:, sel], cur)
-        tmin[p][:, cols] = np.where(upd, tlo[:, sel], tmin[p][:, cols])
-
-
-def _interior(seg, vmax, vmin, tmax, tmin, ph, i, qv, qd, tt, t0, valid, zt,
-              rows: np.ndarray | None = None, depth: int = 0) -> np.ndarray:
-    """Extremes between the samples ``tt`` of each row; returns the segment points
-    that could not be certified.
-
-    Row ``m`` of ``qv``/``qd``/``tt`` belongs to segment point ``rows[m]`` (default: row
-    ``m`` is point ``m``). Roots of ``q'`` are solved by Newton's method; an interval
-    without one whose cubic Taylor bound could still exceed the best value is split
-    into ``_SUB`` and searched again, to depth ``_DEPTH``.
-    """
-    if rows is None:
-        rows = np.arange(qv.shape[1])
-    bad = np.zeros(seg.r.size, bool)
-    ok = valid[:, :-1] & valid[:, 1:]
-    sgn_prod = np.sign(qd[:, :, :-1]) * np.sign(qd[:, :, 1:])
-    o, m, k = np.nonzero(ok[None] & (sgn_prod < 0))
-    if o.size:
-        pnt = rows[m]
-
-        def slope(aa, t):
-            zz, yy = seg.derivatives(pnt[aa], t, 4)
-            sel = o[aa]
-            q1 = _outputs(zz, yy, zt[pnt[aa]], 1)[sel, np.arange(sel.size)]
-            q2 = _outputs(zz, yy, zt[pnt[aa]], 2)[sel, np.arange(sel.size)]
-            return q1, q2
-
-        root, _, _, left = bracketed_newton(slope, tt[m, k], tt[m, k + 1],
-                                            qd[o, m, k], qd[o, m, k + 1],
-                                            step_tol=1e-15, width_tol=4e-16, max_iter=60)
-        # an unconverged element has a bracket halved 60 times: its value (at an
-        # extremum, flat to second order) is exact to rounding
-        del left
-        zz, yy = seg.derivatives(pnt, root, 2)
-        val = _outputs(zz, yy, zt[pnt], 0)[o, np.arange(o.size)]
-        for sgn, target, t_target in ((1.0, vmax, tmax), (-1.0, vmin, tmin)):
-            for idx in np.argsort(sgn * val):
-                p_, out, g = ph[pnt[idx]], o[idx], i[pnt[idx]]
-                if sgn * val[idx] > sgn * target[p_, out, g]:
-                    target[p_, out, g] = val[idx]
-                    t_target[p_, out, g] = t0[pnt[idx]] + root[idx]
-    # intervals without a root of q' that could still hide a larger value
-    o, m, k = np.nonzero(ok[None] & (sgn_prod > 0))
-    if not o.size:
-        return bad
-    pnt = rows[m]
-    a, b = tt[m, k], tt[m, k + 1]
-    w = b - a
-    zz_a, yy_a = seg.derivatives(pnt, a, 4)
-    zz_b, yy_b = seg.derivatives(pnt, b, 4)
-    col = np.arange(o.size)
-    q2a = _outputs(zz_a, yy_a, zt[pnt], 2)[o, col]
-    q2b = _outputs(zz_b, yy_b, zt[pnt], 2)[o, col]
-    m3 = _third(seg, pnt)[o, col]
-    qa, qb = qv[o, m, k], qv[o, m, k + 1]
-    da, db = qd[o, m, k], qd[o, m, k + 1]
-    noise = _NOISE * (np.abs(qa) + np.abs(qb) + np.abs(seg.a[pnt]) + np.abs(seg.b[pnt])
-                      + np.abs(seg.p[pnt]) + 1e-300)
-    g = i[pnt]
-    best_hi = np.maximum(vmax[0, o, g], vmax[1, o, g])
-    best_lo = np.minimum(vmin[0, o, g], vmin[1, o, g])
-
-    top = np.minimum(cubic_max(qa, da, q2a, m3, w), cubic_max(qb, -db, q2b, m3, w))
-    bot = -np.minimum(cubic_max(-qa, -da, -q2a, m3, w), cubic_max(-qb, db, -q2b, m3, w))
-    doubt = np.flatnonzero((top > best_hi + noise) | (bot < best_lo - noise))
-    if not doubt.size:
-        return bad
-    if depth >= _DEPTH:
-        bad[np.unique(pnt[doubt])] = True
-        return bad
-    # split each doubtful interval (all four outputs are evaluated on the sub-grid)
-    pd = pnt[doubt]
-    sub = a[doubt, None] + w[doubt, None] * np.linspace(0.0, 1.0, _SUB + 1)[None, :]
-    rr = np.broadcast_to(pd[:, None], sub.shape)
-    zz, yy = seg.derivatives(rr, sub, 3)
-    q0s = _outputs(zz, yy, zt[pd][:, None], 0)
-    q1s = _outputs(zz, yy, zt[pd][:, None], 1)
-    bad |= _interior(seg, vmax, vmin, tmax, tmin, ph, i, q0s, q1s, sub, t0,
-                     np.ones(sub.shape, bool), zt, rows=pd, depth=depth + 1)
-    return bad
-
-
-def _third(seg: _Segments, i: np.ndarray) -> np.ndarray:
-    """Bounds on the third derivative of each output over the rest of the segment.
-
-    The displacement ``x = z + y`` and the acceleration ``x''`` share the steady part
-    ``Re((P - 1/2) e^(i r theta))`` (the bump's cosine and the steady relative motion
-    nearly cancel for a short bump), so their bounds use ``|P - 1/2|``.
-    """
-    bz = _bounds(seg, i)
-    r = seg.r[i]
-    on = seg.during[i]
-    pr = np.abs(seg.p[i])
-    px = np.where(on, np.abs(seg.p[i] - 0.5), 0.0)
-    return np.stack([bz[5] + px * r**5, bz[3] + px * r**3, bz[3] + pr * r**3,
-                     bz[4] + pr * r**4])
+    z_end = np.zeros(n)
+    v_end = np.zeros(n)
+    region = np.zeros(n, int)
+    on_edge = np.zeros(n, bool)
+    if one.size:
+        g = states.c[:, 2 * one]
+        zp0, zpd0 = _forced_start(g, np.zeros(one.size), states.resonant)
+        parts.append((one, 2 * one, np.zeros(one.size), big_t[one], -zp0, -zpd0))
+    if sw_pts.size:
+        segs, switches, end, sbad = _switch_rounds(r, big_t, states, sw_pts)
+        parts.extend(segs)
+        bad |= sbad
+        z_end, v_end, region, on_edge = end
+    peak = np.zeros((2, 4, n))
+    time = np.zeros((2, 4, n))
+    good = ~bad
+    if parts:
+        seg = tuple(np.concatenate([p[k] for p in parts]) for k in range(6))
+        ok = good[seg[0]]
+        seg = tuple(x[ok] for x in seg)
+        order = np.lexsort((seg[2], seg[0]))
+        seg = tuple(x[order] for x in seg)
+        pts = np.unique(seg[0])
+        if pts.size:
+            # points renumbered 0..m-1 for the stage's per-point arrays
+            local = np.searchsorted(pts, seg[0])
+            seg_l = (local, *seg[1:])
+            mag, when, (ze, ve), b2 = _bump_extremes(pts.size, r[pts], states, seg_l)
+            peak[0][:, pts] = mag
+            time[0][:, pts] = when
+            bad[pts[b2]] = True
+            fill = ~switching[pts]
+            z_end[pts[fill]] = ze[fill]
+            v_end[pts[fill]] = ve[fill]
+    mag, when, b3 = _after(zeta_table[:, 1, :], switching_after, z_end, v_end, region,
+                           on_edge)
+    peak[1] = mag
+    time[1] = when + big_t
+    bad |= b3
+    return {"peak": peak, "time": time, "switches": switches}, bad

@@ -300,35 +300,40 @@ def make_damper(kind: str, zeta: float, alpha: float | None) -> Damper:
     raise ParameterError(f"`damper`: must be one of {', '.join(DAMPER_KINDS)}, got {kind!r}")
 
 
+def _sdof_table(z: np.ndarray, a: np.ndarray, damper: str) -> np.ndarray:
+    """Damping ratio by point, phase (during, after) and region (jounce, rebound).
+
+    ``z`` and ``a`` are the flattened levels and ratios of the grid's points.
+    """
+    table = np.zeros((z.size, 2, 2))
+    if damper == "jounce-rebound":
+        table[:, :, 0] = (a * z)[:, None]
+        table[:, :, 1] = z[:, None]
+    elif damper == "switched":
+        table[:, 0, :] = (a * z)[:, None]
+        table[:, 1, :] = z[:, None]
+    else:
+        table[:] = z[:, None, None]
+    return table
+
+
 def _sdof_sweep(r, z, a, damper, data, names) -> list[tuple[int, int, int]]:
     """Fill ``data`` for every SDOF cell the vectorised path certifies; returns the rest."""
     from suspension_ctrl.hybrid import sdof_sweep
 
     rr, zz, aa = (x.ravel() for x in np.meshgrid(r, z, a, indexing="ij"))
-    table = np.zeros((rr.size, 2, 2))
-    if damper == "jounce-rebound":
-        table[:, :, 0] = (aa * zz)[:, None]
-        table[:, :, 1] = zz[:, None]
-    elif damper == "switched":
-        table[:, 0, :] = (aa * zz)[:, None]
-        table[:, 1, :] = zz[:, None]
-    else:
-        table[:] = zz[:, None, None]
-    out, redo = sdof_sweep.sweep(rr, table, damper == "jounce-rebound")
+    out, redo = sdof_sweep.sweep(rr, _sdof_table(zz, aa, damper), damper == "jounce-rebound")
     shape = (r.size, z.size, a.size)
-    hi, lo = out["vmax"], out["vmin"]
-    mag = np.maximum(hi, -lo)  # (phase, output, point)
-    when = np.where(hi >= -lo, out["tmax"], out["tmin"])
+    mag = out["peak"]  # (phase, output, point)
     phase = np.argmax(mag, axis=0)
     peak = np.take_along_axis(mag, phase[None], axis=0)[0]
-    t_peak = np.take_along_axis(when, phase[None], axis=0)[0] * rr / TWO_PI
+    t_peak = np.take_along_axis(out["time"], phase[None], axis=0)[0] * rr / TWO_PI
     for j, q in enumerate(sdof_sweep.OUTPUTS):
         if q not in names:
             continue
         data[f"peak_{q}"][...] = peak[j].reshape(shape)
         data[f"primary_{q}"][...] = mag[0, j].reshape(shape)
-        data[f"residual_{q}"][...] = np.where(np.isfinite(mag[1, j]), mag[1, j],
-                                              0.0).reshape(shape)
+        data[f"residual_{q}"][...] = mag[1, j].reshape(shape)
         data[f"peak_time_{q}"][...] = t_peak[j].reshape(shape)
     data["switches_on_bump"][...] = out["switches"].reshape(shape)
     return [tuple(int(x) for x in np.unravel_index(c, shape)) for c in np.flatnonzero(redo)]
