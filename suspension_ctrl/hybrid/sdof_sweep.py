@@ -7,13 +7,15 @@ another after it), over the versed sine ``y = (1 - cos(r theta)) / 2``, ``0 <= t
 <= T = 2 pi / r``. In a state of ratio ``zeta`` the solution from ``(z0, v0)`` at
 ``theta0`` is
 
-    z = Re(U(theta) e^(i r theta)) + a ec(tau) + (b + zeta a) es(tau),   tau = theta - theta0,
+    z = Re(P e^(i r theta)) + a ec(tau) + (b + zeta a) es(tau),   tau = theta - theta0,
 
 with ``ec = e^(-zeta tau) cos(w tau)``, ``es = e^(-zeta tau) sin(w tau) / w``, ``w =
 sqrt(1 - zeta^2)`` (``cosh``/``sinh`` above critical damping, ``1``/``tau`` at it),
-``U = P = -r^2 / (2 (1 - r^2 + 2 i zeta r))`` the steady response to the bump (``U =
-i theta / 4`` for an undamped state at ``r = 1``) and ``a, b`` the free part's initial
-values. The sweep has three stages, each vectorised over every point:
+``P = -r^2 / (2 (1 - r^2 + 2 i zeta r))`` the steady response to the bump and ``a, b``
+the free part's initial values. Within ``1e-3`` of resonance (``|1 - r^2 + 2 i zeta r|``)
+the steady part and the free part cancel, and the response is instead the free motion
+from ``(z0, v0)`` plus the response from rest in a form without cancellation (exact at
+resonance too, see :func:`_resonant`). The sweep has three stages, each vectorised over every point:
 
 1. Switches on the bump (jounce/rebound only), in lockstep rounds: each round samples
    ``z'`` over a window and ends at its first zero (Newton's method in the bracket),
@@ -33,9 +35,9 @@ values. The sweep has three stages, each vectorised over every point:
 
 Every point is computed from its own values only (no tolerance, iteration count or
 branch depends on the other points of the call), so a grid split into chunks gives the
-same bits. A point the fast path cannot certify (a tangency at a switch, an unresolved
-interval, an undamped state within ``1e-7`` of resonance with the bump) is reported
-for :func:`~suspension_ctrl.hybrid.integrate.simulate`.
+same bits. A point the fast path cannot certify (a tangency at a switch, an interval still
+unresolved after the deepest subdivision) is reported for
+:func:`~suspension_ctrl.hybrid.integrate.simulate`.
 """
 
 from __future__ import annotations
@@ -60,8 +62,11 @@ _NEWTON_ITER = 60
 #: Differences below this fraction of a value's terms are rounding.
 _NOISE = 1e-13
 
+#: States with ``|1 - r^2 + 2 i zeta r|`` below this use the resonant form.
+_NEAR = 1e-3
+
 # rows of the state constants (:class:`_States`)
-_ZETA, _W, _R, _PR, _PI, _PMR, _QR, _QI, _RH2, _RH3, _AMP, _AMPM, _QAMP, _SPECIAL = range(14)
+_ZETA, _W, _R, _PR, _PI, _PMR, _RH2, _RH3, _AMP, _AMPM, _KAMP, _DAMP, _SPECIAL, _NEARS = range(14)
 
 
 class _States:
@@ -81,20 +86,19 @@ class _States:
         s = (1.0 - zt) * (1.0 + zt)
         w = np.sqrt(np.abs(s))
         den = 1.0 - rr * rr + 2j * zt * rr
-        exact = den == 0
+        near = np.abs(den) < _NEAR
         with np.errstate(divide="ignore", invalid="ignore"):
-            p = np.where(exact, 0.0, -0.5 * rr * rr / den)
-            pm = np.where(exact, -0.5, -0.5 * (1.0 + 2j * zt * rr) / den)
-        q = np.where(exact, 0.25j, 0.0)
-        #: an undamped state too close to resonance for the steady form
-        self.near = (np.abs(den) < 1e-7) & ~exact
-        self.resonant = bool(exact.any())
+            p = np.where(near, 0.0, -0.5 * rr * rr / den)
+            pm = np.where(near, 0.0, -0.5 * (1.0 + 2j * zt * rr) / den)
+            # the resonant form's |K| = r^2 / (2 |i r - conj(lambda)|) and 1 / w
+            kamp = np.where(near, 0.5 * rr * rr / np.abs(zt + 1j * (rr + w)), 0.0)
+            damp = np.where(near, 1.0 / w, 0.0)
+        self.any_near = bool(near.any())
         self.special = s <= 0
         self.any_special = bool(self.special.any())
-        self.c = np.stack([zt, w, rr, p.real, p.imag, pm.real, q.real, q.imag,
-                           0.5 * rr * rr, 0.5 * rr**3, np.abs(p), np.abs(pm), np.abs(q),
-                           self.special.astype(float)])
-
+        self.c = np.stack([zt, w, rr, p.real, p.imag, pm.real, 0.5 * rr * rr, 0.5 * rr**3,
+                           np.abs(p), np.where(near, 0.5, np.abs(pm)), kamp, damp,
+                           self.special.astype(float), near.astype(float)])
 
 def _basis(zt: np.ndarray, w: np.ndarray, special: np.ndarray | None,
            tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -165,11 +169,12 @@ def _free_bounds(zt, w, special, h0, h1, upto: int) -> list[np.ndarray]:
     return [np.minimum(o, env) for o in out]
 
 
-def _motion(g: np.ndarray, theta0, a, b, tau, special: bool, resonant: bool):
+def _motion(g: np.ndarray, theta0, a, b, tau, special: bool, near: bool):
     """The motion of a bump state ``g`` (rows of :class:`_States`) at ``tau``.
 
-    Returns ``z, z', A = x'', A', X = x, X' (= z + y, z' + y'), y'', y''', h0, h1`` (the
-    last two the free part and its slope).
+    Returns ``z, z', A = x'', X = x, X' (= z + y, z' + y'), y'', y''', h0, h1`` (the
+    last two the free part and its slope). ``special`` and ``near`` say whether any
+    state is critically or overdamped, or uses the resonant form.
     """
     zt, w, r = g[_ZETA], g[_W], g[_R]
     ec, es = _basis(zt, w, g[_SPECIAL] > 0 if special else None, tau)
@@ -179,46 +184,74 @@ def _motion(g: np.ndarray, theta0, a, b, tau, special: bool, resonant: bool):
     c = np.cos(r * th)
     s = np.sin(r * th)
     pr, pi, pmr = g[_PR], g[_PI], g[_PMR]
-    if resonant:
-        qr, qi = g[_QR], g[_QI]
-        pr, pi, pmr = pr + qr * th, pi + qi * th, pmr + qr * th
-        qe = qr * c - qi * s
     z = h0 + (pr * c - pi * s)
     zd = h1 - r * (pr * s + pi * c)
     x = h0 + (pmr * c - pi * s) + 0.5
     xd = h1 - r * (pmr * s + pi * c)
-    if resonant:
-        zd = zd + qe
-        xd = xd + qe
+    if near:
+        m = np.broadcast_to(g[_NEARS] > 0, tau.shape)
+        if m.any():
+            zf, zfd = _resonant(*(np.broadcast_to(v, tau.shape)[m]
+                                  for v in (zt, w, r, theta0, tau)))
+            z[m] = h0[m] + zf
+            zd[m] = h1[m] + zfd
+            x[m] = z[m] + 0.5 * (1.0 - c[m])
+            xd[m] = zd[m] + (0.5 * r * s)[m]
     ydd = g[_RH2] * c
     yddd = -g[_RH3] * s
     acc = -z - 2.0 * zt * zd
     return z, zd, acc, x, xd, ydd, yddd, h0, h1
 
 
-def _forced_start(g: np.ndarray, theta0, resonant: bool):
-    """Value and slope of the steady part ``Re(U e^(i r theta))`` at ``theta0``."""
+def _resonant(zt, w, r, theta0, tau) -> tuple[np.ndarray, np.ndarray]:
+    """Response to the bump from rest at ``theta0`` of a state near resonance, and its
+    slope, at ``tau``.
+
+    With ``lambda = -zeta + i w`` and ``mu = i r - lambda`` (small), the response is
+    ``Re(K (D - E))``, ``K = -r^2 e^(i r theta0) / (2 (i r - conj(lambda)))``, ``D =
+    (e^(i r tau) - e^(lambda tau)) / mu = tau e^(lambda tau) expm1(mu tau) / (mu tau)``
+    and ``E = (e^(lambda tau) - e^(conj(lambda) tau)) / (2 i w)``: no cancellation, and
+    at resonance (``mu = 0``) the secular ``tau e^(i tau)``.
+    """
+    lp = -zt + 1j * w
+    lm = -zt - 1j * w
+    k = -r * r * np.exp(1j * r * theta0) / (2.0 * (zt + 1j * (r + w)))
+    ep = np.exp(lp * tau)
+    em = np.exp(lm * tau)
+    x = (zt + 1j * (r - w)) * tau
+    with np.errstate(divide="ignore", invalid="ignore"):
+        phi = np.where(x == 0, 1.0, np.expm1(x) / x)
+    d = tau * ep * phi
+    inv = 1.0 / (2j * w)
+    f = k * (d - (ep - em) * inv)
+    fd = k * (1j * r * d + ep - (lp * ep - lm * em) * inv)
+    return f.real, fd.real
+
+
+def _forced_start(g: np.ndarray, theta0) -> tuple[np.ndarray, np.ndarray]:
+    """Value and slope of the steady part ``Re(P e^(i r theta))`` at ``theta0`` (zero
+    for a state in the resonant form, whose free part starts from the state itself)."""
     r = g[_R]
     c = np.cos(r * theta0)
     s = np.sin(r * theta0)
     pr, pi = g[_PR], g[_PI]
-    if resonant:
-        pr, pi = pr + g[_QR] * theta0, pi + g[_QI] * theta0
-    zp = pr * c - pi * s
-    zpd = -r * (pr * s + pi * c)
-    if resonant:
-        zpd = zpd + (g[_QR] * c - g[_QI] * s)
-    return zp, zpd
+    return pr * c - pi * s, -r * (pr * s + pi * c)
 
 
 def _forced_bounds(g: np.ndarray, theta_max, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """Bounds on ``|d^k/dtheta^k|`` of the steady part and of it plus ``y``, up to
-    ``theta_max``."""
+    """Bounds on ``|d^k/dtheta^k|`` of the forced part and of it plus ``y``, up to
+    ``theta_max``.
+
+    The steady part gives ``r^k |P|`` (``r^k |P - 1/2|`` with ``y``); the resonant form
+    ``|K| (r1^k theta_max + k r1^(k-1) + 1 / w)``, ``r1 = max(r, 1)`` (``D`` is the mean
+    of ``tau e^(nu tau)`` over ``nu`` between ``lambda`` and ``i r``), plus ``r^k / 2``
+    with ``y``.
+    """
     r = g[_R]
-    amp, ampm, qa = g[_AMP], g[_AMPM], g[_QAMP]
+    r1 = np.maximum(r, 1.0)
     rk = r**k
-    extra = k * r ** (k - 1) * qa + rk * qa * theta_max
-    return rk * amp + extra, rk * ampm + extra
+    res = g[_KAMP] * (r1**k * theta_max + k * r1 ** (k - 1) + g[_DAMP])
+    return rk * g[_AMP] + res, rk * g[_AMPM] + res
 
 
 # --------------------------------------------------------------------------- stage 1
@@ -240,7 +273,7 @@ def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
     level = np.zeros(n, int)
     switches = np.zeros(n, int)
     bad = np.zeros(n, bool)
-    special, resonant = states.any_special, states.resonant
+    special, near = states.any_special, states.any_near
     segs: list[tuple] = []
     frac = np.linspace(0.0, 1.0, _SW_WINDOW + 1)
     jj = np.arange(_SW_WINDOW)
@@ -256,7 +289,7 @@ def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
         col = 2 * i + reg
         g = states.c[:, col]
         th0 = theta[i]
-        zp0, zpd0 = _forced_start(g, th0, resonant)
+        zp0, zpd0 = _forced_start(g, th0)
         a = z[i] - zp0
         b = v[i] - zpd0
         sgn = np.where(reg == 0, -1.0, 1.0)
@@ -266,7 +299,7 @@ def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
         tau = length[:, None] * frac[None, :]
         gg = g[:, :, None]
         zz, zd, acc, _, _, ydd, _, h0, h1 = _motion(gg, th0[:, None], a[:, None], b[:, None],
-                                                    tau, special, resonant)
+                                                    tau, special, near)
         zdd = acc - ydd
         s = sgn[:, None] * zd
         ds = sgn[:, None] * zdd
@@ -302,13 +335,13 @@ def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
             t0n, an, bn, sg = th0[newton], a[newton], b[newton], sgn[newton]
 
             def slope(e, t, gn=gn, t0n=t0n, an=an, bn=bn, sg=sg):
-                m = _motion(gn[:, e], t0n[e], an[e], bn[e], t, special, resonant)
+                m = _motion(gn[:, e], t0n[e], an[e], bn[e], t, special, near)
                 return sg[e] * m[1], sg[e] * (m[2] - m[5])
 
             root, _, _, _ = bracketed_newton(slope, lo, hi, glo, ghi, step_tol=1e-15,
                                              width_tol=4e-16, max_iter=_NEWTON_ITER)
             t_end[newton] = root
-        ze, vd, acce, _, _, ydde, _, _, _ = _motion(g, th0, a, b, t_end, special, resonant)
+        ze, vd, acce, _, _, ydde, _, _, _ = _motion(g, th0, a, b, t_end, special, near)
         moved = t_end > 0.0
         keep = np.flatnonzero(moved)
         if keep.size:
@@ -365,11 +398,11 @@ def _improve(best, when, key, val, t) -> None:
     when[kk[up]] = t[sel][up]
 
 
-def _outputs_at(sg, tau, special, resonant):
+def _outputs_at(sg, tau, special, near):
     """Each output, its slope and its curvature at ``tau`` of segments ``sg``: (3, 4, m)
     plus the free part ``h0, h1``."""
     g, th0, a, b = sg
-    zz, zd, acc, x, xd, ydd, yddd, h0, h1 = _motion(g, th0, a, b, tau, special, resonant)
+    zz, zd, acc, x, xd, ydd, yddd, h0, h1 = _motion(g, th0, a, b, tau, special, near)
     zdd = acc - ydd
     accd = -zd - 2.0 * g[_ZETA] * zdd
     zddd = accd - yddd
@@ -397,7 +430,7 @@ def _bump_extremes(n, r, states: _States, seg):
     could not be certified.
     """
     sp, sc, s0, sl, sa, sb = seg
-    special, resonant = states.any_special, states.resonant
+    special, near = states.any_special, states.any_near
     nseg = sp.size
     h = TWO_PI / (_PER_PERIOD * np.maximum(r[sp], 1.0))
     nint = np.maximum(np.ceil(sl / h), 1.0).astype(int)
@@ -409,7 +442,7 @@ def _bump_extremes(n, r, states: _States, seg):
     tau = (loc / nint[of]) * sl[of]
     g = states.c[:, sc[of]]
     sg = (g, s0[of], sa[of], sb[of])
-    q, h0, h1 = _outputs_at(sg, tau, special, resonant)
+    q, h0, h1 = _outputs_at(sg, tau, special, near)
     mag = np.abs(q[0])
     pt = sp[of]
     pstart = np.flatnonzero(np.r_[True, pt[1:] != pt[:-1]])
@@ -450,7 +483,7 @@ def _bump_extremes(n, r, states: _States, seg):
               cb=cb[o, m], m3=m3[o, m])
     sst = (states.c[:, sc], s0, sa, sb)
     for depth in range(_DEPTH + 1):
-        wl, dbad = _refine(wl, n, sp, sst, s0, sl, best, when, special, resonant,
+        wl, dbad = _refine(wl, n, sp, sst, s0, sl, best, when, special, near,
                            depth == _DEPTH)
         bad[dbad] = True
         if wl is None:
@@ -458,7 +491,7 @@ def _bump_extremes(n, r, states: _States, seg):
     return best.reshape(4, n), when.reshape(4, n), end_state, bad
 
 
-def _refine(wl, n, sp, sst, s0, sl, best, when, special, resonant, last: bool):
+def _refine(wl, n, sp, sst, s0, sl, best, when, special, near, last: bool):
     """One level of the interval work list: discard, solve, split or subdivide.
 
     Returns the next level's work list (None if empty) and the points given up.
@@ -492,13 +525,13 @@ def _refine(wl, n, sp, sst, s0, sl, best, when, special, resonant, last: bool):
 
         def slope(e, t, oc=oc, sgc=sgc):
             gq, t0q, aq, bq = sgc
-            qq, _, _ = _outputs_at((gq[:, e], t0q[e], aq[e], bq[e]), t, special, resonant)
+            qq, _, _ = _outputs_at((gq[:, e], t0q[e], aq[e], bq[e]), t, special, near)
             return qq[1][oc[e], np.arange(e.size)], qq[2][oc[e], np.arange(e.size)]
 
         root, _, _, _ = bracketed_newton(slope, ta[ci], tb[ci], da[ci], db[ci],
                                          step_tol=1e-15, width_tol=4e-16,
                                          max_iter=_NEWTON_ITER)
-        qq, h0r, h1r = _outputs_at(sgc, root, special, resonant)
+        qq, h0r, h1r = _outputs_at(sgc, root, special, near)
         vr = qq[0][oc, cols]
         _improve(best, when, key[ci], np.abs(vr), t0_all[sc_] + root)
         cr = qq[2][oc, cols]
@@ -516,7 +549,7 @@ def _refine(wl, n, sp, sst, s0, sl, best, when, special, resonant, last: bool):
         sub[:, -1] = tb[si]
         gs = g_all[:, ss]
         sgs = (gs[:, :, None], t0_all[ss][:, None], a_all[ss][:, None], b_all[ss][:, None])
-        qq, h0s, h1s = _outputs_at(sgs, sub, special, resonant)
+        qq, h0s, h1s = _outputs_at(sgs, sub, special, near)
         rows = np.arange(si.size)
         qv = qq[:, os_, rows, :]  # (3, m, SUB + 1)
         _improve(best, when, np.repeat(key[si], _SUB + 1), np.abs(qv[0]).ravel(),
@@ -690,7 +723,7 @@ def sweep(r: np.ndarray, zeta_table: np.ndarray, edges: bool) -> tuple[dict, np.
     big_t = TWO_PI / r
     zeta_table = np.asarray(zeta_table, float)
     states = _States(r, zeta_table[:, 0, :])
-    bad = states.near.reshape(n, 2).any(axis=1)
+    bad = np.zeros(n, bool)
     switching = edges & np.any(zeta_table[:, 0, :] != 0.0, axis=1)
     switching_after = edges & np.any(zeta_table[:, 1, :] != 0.0, axis=1)
     sw_pts = np.flatnonzero(switching & ~bad)
@@ -703,7 +736,7 @@ def sweep(r: np.ndarray, zeta_table: np.ndarray, edges: bool) -> tuple[dict, np.
     on_edge = np.zeros(n, bool)
     if one.size:
         g = states.c[:, 2 * one]
-        zp0, zpd0 = _forced_start(g, np.zeros(one.size), states.resonant)
+        zp0, zpd0 = _forced_start(g, np.zeros(one.size))
         parts.append((one, 2 * one, np.zeros(one.size), big_t[one], -zp0, -zpd0))
     if sw_pts.size:
         segs, switches, end, sbad = _switch_rounds(r, big_t, states, sw_pts)
