@@ -15,7 +15,8 @@ sqrt(1 - zeta^2)`` (``cosh``/``sinh`` above critical damping, ``1``/``tau`` at i
 the free part's initial values. Within ``1e-3`` of resonance (``|1 - r^2 + 2 i zeta r|``)
 the steady part and the free part cancel, and the response is instead the free motion
 from ``(z0, v0)`` plus the response from rest in a form without cancellation (exact at
-resonance too, see :func:`_resonant`). The sweep has three stages, each vectorised over every point:
+resonance too, see :func:`_resonant`). The sweep has three stages, each vectorised over
+every point:
 
 1. Switches on the bump (jounce/rebound only), in lockstep rounds: each round samples
    ``z'`` over a window and ends at its first zero (Newton's method in the bracket),
@@ -47,6 +48,9 @@ import numpy as np
 from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.roots import bracketed_newton, cubic_max
 
+#: Annotations of the private helpers.
+_Arr = np.ndarray
+
 OUTPUTS = ("acceleration", "displacement", "relative_displacement", "relative_velocity")
 #: Stage 1: samples per period of the faster of the bump and the free motion, and per
 #: window; refinements of a window (by ``_SUB`` each) before a point is handed over.
@@ -59,6 +63,9 @@ _PER_PERIOD = 16
 _SUB = 8
 _DEPTH = 6
 _NEWTON_ITER = 60
+#: Newton's method stops after a step below this (relative to ``max(|t|, 1)``): the
+#: error left is of the order of its square.
+_STEP = 1e-10
 #: Differences below this fraction of a value's terms are rounding.
 _NOISE = 1e-13
 
@@ -100,8 +107,8 @@ class _States:
                            np.abs(p), np.where(near, 0.5, np.abs(pm)), kamp, damp,
                            self.special.astype(float), near.astype(float)])
 
-def _basis(zt: np.ndarray, w: np.ndarray, special: np.ndarray | None,
-           tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+
+def _basis(zt: _Arr, w: _Arr, special: _Arr | None, tau: _Arr) -> tuple[_Arr, _Arr]:
     """``ec(tau)`` and ``es(tau)`` of the free motion (see the module docstring).
 
     ``special`` marks critical and overdamped elements (None: there are none).
@@ -120,7 +127,7 @@ def _basis(zt: np.ndarray, w: np.ndarray, special: np.ndarray | None,
     return ec, es
 
 
-def _basis_special(zt, w, tau):
+def _basis_special(zt: _Arr, w: _Arr, tau: _Arr) -> tuple[_Arr, _Arr]:
     """``ec``, ``es`` at or above critical damping (``w = sqrt(zeta^2 - 1)``)."""
     x = w * tau
     e = np.exp(-zt * tau)
@@ -135,7 +142,8 @@ def _basis_special(zt, w, tau):
     return ec, es
 
 
-def _free_bounds(zt, w, special, h0, h1, upto: int) -> list[np.ndarray]:
+def _free_bounds(zt: _Arr, w: _Arr, special: _Arr | None, h0: _Arr, h1: _Arr,
+                 upto: int) -> list[_Arr]:
     """Bounds on ``|h^(k)|``, ``k = 0..upto``, of a free motion from now on.
 
     ``(h0, h1)`` are its value and slope now. The energy ``(h^2 + h'^2) / 2`` cannot
@@ -169,12 +177,14 @@ def _free_bounds(zt, w, special, h0, h1, upto: int) -> list[np.ndarray]:
     return [np.minimum(o, env) for o in out]
 
 
-def _motion(g: np.ndarray, theta0, a, b, tau, special: bool, near: bool):
+def _motion(g: _Arr, theta0: _Arr, a: _Arr, b: _Arr, tau: _Arr, special: bool, near: bool,
+            full: bool = True) -> tuple[_Arr | None, ...]:
     """The motion of a bump state ``g`` (rows of :class:`_States`) at ``tau``.
 
     Returns ``z, z', A = x'', X = x, X' (= z + y, z' + y'), y'', y''', h0, h1`` (the
-    last two the free part and its slope). ``special`` and ``near`` say whether any
-    state is critically or overdamped, or uses the resonant form.
+    last two the free part and its slope; ``X, X', y'''`` None unless ``full``).
+    ``special`` and ``near`` say whether any state is critically or overdamped, or
+    uses the resonant form.
     """
     zt, w, r = g[_ZETA], g[_W], g[_R]
     ec, es = _basis(zt, w, g[_SPECIAL] > 0 if special else None, tau)
@@ -186,8 +196,10 @@ def _motion(g: np.ndarray, theta0, a, b, tau, special: bool, near: bool):
     pr, pi, pmr = g[_PR], g[_PI], g[_PMR]
     z = h0 + (pr * c - pi * s)
     zd = h1 - r * (pr * s + pi * c)
-    x = h0 + (pmr * c - pi * s) + 0.5
-    xd = h1 - r * (pmr * s + pi * c)
+    x = xd = yddd = None
+    if full:
+        x = h0 + (pmr * c - pi * s) + 0.5
+        xd = h1 - r * (pmr * s + pi * c)
     if near:
         m = np.broadcast_to(g[_NEARS] > 0, tau.shape)
         if m.any():
@@ -195,15 +207,17 @@ def _motion(g: np.ndarray, theta0, a, b, tau, special: bool, near: bool):
                                   for v in (zt, w, r, theta0, tau)))
             z[m] = h0[m] + zf
             zd[m] = h1[m] + zfd
-            x[m] = z[m] + 0.5 * (1.0 - c[m])
-            xd[m] = zd[m] + (0.5 * r * s)[m]
+            if full:
+                x[m] = z[m] + 0.5 * (1.0 - c[m])
+                xd[m] = zd[m] + np.broadcast_to(0.5 * r * s, tau.shape)[m]
     ydd = g[_RH2] * c
-    yddd = -g[_RH3] * s
+    if full:
+        yddd = -g[_RH3] * s
     acc = -z - 2.0 * zt * zd
     return z, zd, acc, x, xd, ydd, yddd, h0, h1
 
 
-def _resonant(zt, w, r, theta0, tau) -> tuple[np.ndarray, np.ndarray]:
+def _resonant(zt: _Arr, w: _Arr, r: _Arr, theta0: _Arr, tau: _Arr) -> tuple[_Arr, _Arr]:
     """Response to the bump from rest at ``theta0`` of a state near resonance, and its
     slope, at ``tau``.
 
@@ -228,7 +242,7 @@ def _resonant(zt, w, r, theta0, tau) -> tuple[np.ndarray, np.ndarray]:
     return f.real, fd.real
 
 
-def _forced_start(g: np.ndarray, theta0) -> tuple[np.ndarray, np.ndarray]:
+def _forced_start(g: _Arr, theta0: _Arr) -> tuple[_Arr, _Arr]:
     """Value and slope of the steady part ``Re(P e^(i r theta))`` at ``theta0`` (zero
     for a state in the resonant form, whose free part starts from the state itself)."""
     r = g[_R]
@@ -238,7 +252,7 @@ def _forced_start(g: np.ndarray, theta0) -> tuple[np.ndarray, np.ndarray]:
     return pr * c - pi * s, -r * (pr * s + pi * c)
 
 
-def _forced_bounds(g: np.ndarray, theta_max, k: int) -> tuple[np.ndarray, np.ndarray]:
+def _forced_bounds(g: _Arr, theta_max: _Arr, k: int) -> tuple[_Arr, _Arr]:
     """Bounds on ``|d^k/dtheta^k|`` of the forced part and of it plus ``y``, up to
     ``theta_max``.
 
@@ -257,7 +271,8 @@ def _forced_bounds(g: np.ndarray, theta_max, k: int) -> tuple[np.ndarray, np.nda
 # --------------------------------------------------------------------------- stage 1
 
 
-def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
+def _switch_rounds(r: _Arr, big_t: _Arr, states: _States, pts: _Arr
+                   ) -> tuple[list[tuple[_Arr, ...]], _Arr, tuple[_Arr, ...], _Arr]:
     """Segments of the jounce/rebound points ``pts`` on the bump, switch by switch.
 
     Returns the segments ``(point, state, theta0, length, a, b)``, the switch counts,
@@ -299,7 +314,7 @@ def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
         tau = length[:, None] * frac[None, :]
         gg = g[:, :, None]
         zz, zd, acc, _, _, ydd, _, h0, h1 = _motion(gg, th0[:, None], a[:, None], b[:, None],
-                                                    tau, special, near)
+                                                    tau, special, near, full=False)
         zdd = acc - ydd
         s = sgn[:, None] * zd
         ds = sgn[:, None] * zdd
@@ -335,13 +350,14 @@ def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
             t0n, an, bn, sg = th0[newton], a[newton], b[newton], sgn[newton]
 
             def slope(e, t, gn=gn, t0n=t0n, an=an, bn=bn, sg=sg):
-                m = _motion(gn[:, e], t0n[e], an[e], bn[e], t, special, near)
+                m = _motion(gn[:, e], t0n[e], an[e], bn[e], t, special, near, full=False)
                 return sg[e] * m[1], sg[e] * (m[2] - m[5])
 
-            root, _, _, _ = bracketed_newton(slope, lo, hi, glo, ghi, step_tol=1e-15,
+            root, _, _, _ = bracketed_newton(slope, lo, hi, glo, ghi, step_tol=_STEP,
                                              width_tol=4e-16, max_iter=_NEWTON_ITER)
             t_end[newton] = root
-        ze, vd, acce, _, _, ydde, _, _, _ = _motion(g, th0, a, b, t_end, special, near)
+        ze, vd, acce, _, _, ydde, _, _, _ = _motion(g, th0, a, b, t_end, special, near,
+                                                    full=False)
         moved = t_end > 0.0
         keep = np.flatnonzero(moved)
         if keep.size:
@@ -372,7 +388,7 @@ def _switch_rounds(r, big_t, states: _States, pts: np.ndarray):
 # --------------------------------------------------------------------------- stage 2
 
 
-def _group_first_max(val: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _group_first_max(val: _Arr, starts: _Arr) -> tuple[_Arr, _Arr]:
     """Per group of columns (``starts``) and row: the largest value and its first column."""
     best = np.maximum.reduceat(val, starts, axis=1)
     size = val.shape[1]
@@ -383,7 +399,7 @@ def _group_first_max(val: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, n
     return best, first
 
 
-def _improve(best, when, key, val, t) -> None:
+def _improve(best: _Arr, when: _Arr, key: _Arr, val: _Arr, t: _Arr) -> None:
     """``best[key] = val`` (and ``when[key] = t``) where larger; the first best per key."""
     if not key.size:
         return
@@ -398,7 +414,8 @@ def _improve(best, when, key, val, t) -> None:
     when[kk[up]] = t[sel][up]
 
 
-def _outputs_at(sg, tau, special, near):
+def _outputs_at(sg: tuple[_Arr, ...], tau: _Arr, special: bool, near: bool
+                ) -> tuple[_Arr, _Arr, _Arr]:
     """Each output, its slope and its curvature at ``tau`` of segments ``sg``: (3, 4, m)
     plus the free part ``h0, h1``."""
     g, th0, a, b = sg
@@ -412,7 +429,7 @@ def _outputs_at(sg, tau, special, near):
     return q, h0, h1
 
 
-def _third_bounds(g, h0, h1, theta_max, special) -> np.ndarray:
+def _third_bounds(g: _Arr, h0: _Arr, h1: _Arr, theta_max: _Arr, special: bool) -> _Arr:
     """Bounds on ``|q'''|`` of each output from now to ``theta_max``: shape (4, m)."""
     fb = _free_bounds(g[_ZETA], g[_W], g[_SPECIAL] > 0 if special else None, h0, h1, 5)
     f3, x3 = _forced_bounds(g, theta_max, 3)
@@ -421,7 +438,8 @@ def _third_bounds(g, h0, h1, theta_max, special) -> np.ndarray:
     return np.stack([fb[5] + x5, fb[3] + x3, fb[3] + f3, fb[4] + f4])
 
 
-def _bump_extremes(n, r, states: _States, seg):
+def _bump_extremes(n: int, r: _Arr, states: _States, seg: tuple[_Arr, ...]
+                   ) -> tuple[_Arr, _Arr, tuple[_Arr, _Arr], _Arr]:
     """Largest ``|q|`` of each output on the bump and its time, for every point.
 
     ``seg`` holds the segments ``(point, state, theta0, length, a, b)`` sorted by point
@@ -447,6 +465,7 @@ def _bump_extremes(n, r, states: _States, seg):
     pt = sp[of]
     pstart = np.flatnonzero(np.r_[True, pt[1:] != pt[:-1]])
     best, first = _group_first_max(mag, pstart)
+    bad = ~np.isfinite(best).all(axis=0)
     best = best.ravel()  # key = output * n + point
     when = (s0[of] + tau)[first].ravel()
     # the bump's end: last sample of each point
@@ -473,7 +492,6 @@ def _bump_extremes(n, r, states: _States, seg):
     keys = np.arange(4)[:, None] * n + pt[ia][None, :]
     noise = _NOISE * (np.abs(qa) + np.abs(qb) + scale[None, :])
     o, m = np.nonzero(np.maximum(up, -low) > best[keys] + noise)
-    bad = np.zeros(n, bool)
     if not o.size:
         return best.reshape(4, n), when.reshape(4, n), end_state, bad
     # the work list: (output, interval) with both ends' values
@@ -491,7 +509,9 @@ def _bump_extremes(n, r, states: _States, seg):
     return best.reshape(4, n), when.reshape(4, n), end_state, bad
 
 
-def _refine(wl, n, sp, sst, s0, sl, best, when, special, near, last: bool):
+def _refine(wl: dict[str, _Arr], n: int, sp: _Arr, sst: tuple[_Arr, ...], s0: _Arr, sl: _Arr,
+            best: _Arr, when: _Arr, special: bool, near: bool, last: bool
+            ) -> tuple[dict[str, _Arr] | None, _Arr]:
     """One level of the interval work list: discard, solve, split or subdivide.
 
     Returns the next level's work list (None if empty) and the points given up.
@@ -501,12 +521,14 @@ def _refine(wl, n, sp, sst, s0, sl, best, when, special, near, last: bool):
     qa, qb, da, db, ca, cb, m3 = (wl[k] for k in ("qa", "qb", "da", "db", "ca", "cb", "m3"))
     w = tb - ta
     key = o * n + sp[seg]
-    up = np.minimum(cubic_max(qa, da, ca, m3, w), cubic_max(qb, -db, cb, m3, w))
-    low = -np.minimum(cubic_max(-qa, -da, -ca, m3, w), cubic_max(-qb, db, -cb, m3, w))
+    # the cubic bound of q and of -q from each end: |q| <= max over the pairs' minima
+    cub = cubic_max(np.stack([qa, qb, -qa, -qb]), np.stack([da, -db, -da, db]),
+                    np.stack([ca, cb, -ca, -cb]), m3, w)
+    top = np.maximum(np.minimum(cub[0], cub[1]), np.minimum(cub[2], cub[3]))
     g_all, t0_all, a_all, b_all = sst
     scale = np.abs(a_all[seg]) + np.abs(b_all[seg]) + g_all[_AMP, seg] + 1e-300
     noise = _NOISE * (np.abs(qa) + np.abs(qb) + scale)
-    keep = np.flatnonzero(np.maximum(up, -low) > best[key] + noise)
+    keep = np.flatnonzero(top > best[key] + noise)
     if not keep.size:
         return None, np.zeros(0, int)
     if last:
@@ -529,9 +551,9 @@ def _refine(wl, n, sp, sst, s0, sl, best, when, special, near, last: bool):
             return qq[1][oc[e], np.arange(e.size)], qq[2][oc[e], np.arange(e.size)]
 
         root, _, _, _ = bracketed_newton(slope, ta[ci], tb[ci], da[ci], db[ci],
-                                         step_tol=1e-15, width_tol=4e-16,
+                                         step_tol=_STEP, width_tol=4e-16,
                                          max_iter=_NEWTON_ITER)
-        qq, h0r, h1r = _outputs_at(sgc, root, special, near)
+        qq, _, _ = _outputs_at(sgc, root, special, near)
         vr = qq[0][oc, cols]
         _improve(best, when, key[ci], np.abs(vr), t0_all[sc_] + root)
         cr = qq[2][oc, cols]
@@ -570,7 +592,7 @@ def _refine(wl, n, sp, sst, s0, sl, best, when, special, near, last: bool):
 # --------------------------------------------------------------------------- stage 3
 
 
-def _coefficients(zt, a, b):
+def _coefficients(zt: _Arr, a: _Arr, b: _Arr) -> tuple[_Arr, _Arr]:
     """``(alpha, beta)`` of each output ``q = alpha ec + beta es`` of the free motion
     from ``(a, b)``: shape (2, 4, ...)."""
     za = zt * a
@@ -581,7 +603,7 @@ def _coefficients(zt, a, b):
     return alpha, beta
 
 
-def _first_zero(zt, w, special, alpha, beta) -> np.ndarray:
+def _first_zero(zt: _Arr, w: _Arr, special: _Arr | None, alpha: _Arr, beta: _Arr) -> _Arr:
     """First ``tau > 0`` where ``alpha C + beta S = 0`` (``C = e^(zeta tau) ec``, ``S =
     e^(zeta tau) es``); inf if none."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -601,7 +623,8 @@ def _first_zero(zt, w, special, alpha, beta) -> np.ndarray:
     return tau
 
 
-def _free_extremes(zt, w, special, a, b, end):
+def _free_extremes(zt: _Arr, w: _Arr, special: _Arr | None, a: _Arr, b: _Arr, end: _Arr
+                   ) -> tuple[_Arr, _Arr]:
     """Candidates of the free motion from ``(a, b)`` over ``[0, end]``.
 
     Returns values and times, each shape (3, 4, m): the start, the first zero of each
@@ -626,7 +649,8 @@ def _free_extremes(zt, w, special, a, b, end):
     return vals, times
 
 
-def _after(zeta_after: np.ndarray, switching: np.ndarray, z0, v0, region, on_edge):
+def _after(zeta_after: _Arr, switching: _Arr, z0: _Arr, v0: _Arr, region: _Arr, on_edge: _Arr
+           ) -> tuple[_Arr, _Arr, _Arr]:
     """Largest ``|q|`` of each output after the bump and its time after ``T``.
 
     ``zeta_after`` (P, 2) by region; ``switching`` marks the jounce/rebound points.
@@ -691,6 +715,7 @@ def _after(zeta_after: np.ndarray, switching: np.ndarray, z0, v0, region, on_edg
     pick = np.argmax(np.where(np.isnan(vals), -1.0, vals), axis=0)
     mag = np.take_along_axis(vals, pick[None], axis=0)[0]
     when = np.take_along_axis(times, pick[None], axis=0)[0]
+    bad |= ~np.isfinite(mag).all(axis=0)
     return mag, when, bad
 
 
