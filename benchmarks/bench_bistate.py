@@ -15,7 +15,8 @@ and ``y = 0`` after. The absolute acceleration is ``x'' = -z - 2 c z'``. Two dam
 Peaks are ``max |x''|`` and ``max |z|`` over ``t >= 0``. Three ways of computing them:
 
 * exact: ``suspension_ctrl.hybrid.bistate_spectrum`` on the whole grid, one call per
-  damper kind;
+  damper kind (its cost per point is held to at most 0.5 ms for each kind; the number
+  of points the vectorised sweep hands to the one-point ``simulate`` is printed);
 * competitor: ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-8, atol 1e-11), in pieces.
   Each piece has one coefficient ``c``. For the jounce-rebound damper a terminal event
   on ``z' = 0`` (``direction`` +1 in jounce, -1 in rebound) ends the piece, and the next
@@ -66,6 +67,8 @@ ZETAS = (0.2, 0.5)
 ALPHAS = (0.0, 0.5)
 R_MIN, R_MAX = 0.3, 30.0
 GOAL_SPEEDUP, GOAL_ERROR = 50.0, 1e-9
+GOAL_MS_PER_POINT = 0.5  # exact cost per point, for each damper kind
+EXACT_REPEAT = 5  # timed calls of the exact spectrum (best of)
 
 #: competitor: solve_ivp settings
 IVP_METHOD, IVP_RTOL, IVP_ATOL = "RK45", 1e-8, 1e-11
@@ -237,6 +240,21 @@ def reference_peaks(kind: str, r: float, zeta: float, alpha: float,
 
 
 # --------------------------------------------------------------------------- helpers
+def handed_over(kind: str, ratios: np.ndarray) -> int:
+    """Points of the grid the vectorised SDOF sweep does not certify (they go to the
+    one-point ``hybrid.simulate``)."""
+    from suspension_ctrl.hybrid import sdof_sweep
+
+    r, z, a = (x.ravel() for x in np.meshgrid(ratios, ZETAS, ALPHAS, indexing="ij"))
+    table = np.zeros((r.size, 2, 2))  # damping ratio by point, phase, region
+    if kind == "jounce-rebound":
+        table[:, :, 0], table[:, :, 1] = (a * z)[:, None], z[:, None]
+    else:
+        table[:, 0, :], table[:, 1, :] = (a * z)[:, None], z[:, None]
+    _, redo = sdof_sweep.sweep(r, table, kind == "jounce-rebound")
+    return int(redo.sum())
+
+
 def rel(a: float | np.ndarray, b: float | np.ndarray) -> np.ndarray:
     return np.abs(np.asarray(a) - np.asarray(b)) / np.abs(np.asarray(b))
 
@@ -253,7 +271,7 @@ def main() -> int:
     args = ap.parse_args()
     n_r = 6 if args.quick else 40  # ratios
     ref_every = 1 if args.quick else 2  # reference and solve_ivp on every other ratio
-    n_repeat = 1 if args.quick else 2  # timed runs of each method
+    n_repeat = 1 if args.quick else 2  # timed runs of solve_ivp
     if args.check_all:
         ref_every = 1
     t_start = time.perf_counter()
@@ -295,7 +313,7 @@ def main() -> int:
         print(f"\n---- {kind} ({DAMPER_NAMES[kind]}) " + "-" * 50)
         # ---- exact -------------------------------------------------------------------
         times = []
-        for _ in range(n_repeat):
+        for _ in range(EXACT_REPEAT):
             t0 = time.perf_counter()
             spec = hybrid.bistate_spectrum(ratios, list(ZETAS), list(ALPHAS), damper=kind)
             times.append(time.perf_counter() - t0)
@@ -303,10 +321,13 @@ def main() -> int:
         us_exact = t_exact / len(cells) * 1e6
         exact = {q: spec[f"peak_{q}"].values for q in QUANTITIES}
         print(
-            f"[exact] bistate_spectrum on {len(cells)} points: best of {n_repeat} ="
-            f" {t_exact:.2f} s ({', '.join(f'{x:.2f}' for x in times)})"
+            f"[exact] bistate_spectrum on {len(cells)} points: best of {EXACT_REPEAT} ="
+            f" {t_exact * 1e3:.1f} ms ({', '.join(f'{x * 1e3:.1f}' for x in times)})"
             f" -> {us_exact:.0f} us/point"
         )
+        handed = handed_over(kind, ratios)
+        print(f"  points handed by the vectorised sweep to the one-point simulate: "
+              f"{handed} of {len(cells)}")
         # single simulate calls on the subset (the one-point event-driven path): per-point
         # cost, and its agreement with the vectorised sweep
         ex_ms = np.empty(len(sub))
@@ -395,7 +416,7 @@ def main() -> int:
             print(f"  worst {label}: " + "; ".join(where))
         results[kind] = dict(us_exact=us_exact, us_ivp=us_ivp, err_exact=err_exact,
                              err_ivp=err_ivp, n_exact=len(cells), n_sub=len(sub),
-                             t_exact=t_exact, t_ivp=t_ivp)
+                             t_exact=t_exact, t_ivp=t_ivp, handed=handed)
 
     # ---- reference self-check ----------------------------------------------------------
     chk = [(kind, r, z, a) for kind in KINDS for r in (0.3, 3.0, 30.0) for z, a in
@@ -451,7 +472,17 @@ def main() -> int:
         f" ({ratio:.1f}x); rel. error <= {GOAL_ERROR:g}: {'MET' if ok_err else 'NOT MET'}"
         f" (worst {we:.2e})"
     )
-    print(f"GOAL {'MET' if ok_speed and ok_err else 'NOT MET'}")
+    ok_cost = True
+    for kind, res in results.items():
+        ms = res["us_exact"] / 1e3
+        met = ms <= GOAL_MS_PER_POINT
+        ok_cost &= met
+        worst = max(float(res["err_exact"][q].max()) for q in QUANTITIES)
+        print(f"{kind} {ms:.3f} ms/pt (target <= {GOAL_MS_PER_POINT:g} ms): "
+              f"{'MET' if met else 'NOT MET'}; {res['us_ivp'] / res['us_exact']:.0f}x cheaper"
+              f" than solve_ivp; worst rel. error {worst:.1e}; {res['handed']} of "
+              f"{res['n_exact']} points handed to simulate")
+    print(f"GOAL {'MET' if ok_speed and ok_err and ok_cost else 'NOT MET'}")
     print(f"total benchmark time {time.perf_counter() - t_start:.1f} s")
     if args.check_all and not ok_err:
         return 1
