@@ -402,22 +402,19 @@ def _bistate_rows(args: argparse.Namespace, ratio: np.ndarray, zeta: np.ndarray,
     if args.method == "rk4-thesis":
         if args.model != "sdof":
             raise ParameterError("`--method`: rk4-thesis is for --model sdof only")
-        from suspension_ctrl import hybrid
+        from suspension_ctrl import sweep
+        from suspension_ctrl.analysis.spectra import spectrum_rows
+        from suspension_ctrl.hybrid.study import BISTATE_RK4_SECONDS_PER_POINT, bistate_rk4_kernel
 
-        plant = hybrid.sdof_plant()
-        rows = []
-        for r in ratio:
-            for z in zeta:
-                for a in alpha:
-                    pk = hybrid.rk4_thesis(plant, hybrid.make_damper(args.damper, z, a),
-                                           float(r)).peaks
-                    rows.append({
-                        "model": args.model, "damper": args.damper, "method": args.method,
-                        "ratio": float(r), "zeta": float(z), "alpha": float(a),
-                        **{f"peak_{q}": pk[q] for q in ("acceleration", "displacement",
-                                                         "relative_displacement")},
-                    })
-        return rows
+        rr, zz, aa = (x.ravel() for x in np.meshgrid(ratio, zeta, alpha, indexing="ij"))
+        points = {"ratio": rr, "zeta": zz, "alpha": aa}
+        res = sweep.run(bistate_rk4_kernel, points,
+                        seconds_per_point=BISTATE_RK4_SECONDS_PER_POINT, executor=executor,
+                        desc=f"{args.damper} rk4-thesis spectrum", damper=args.damper,
+                        names=[f"peak_{q}" for q in ("acceleration", "displacement",
+                                                     "relative_displacement")])
+        return spectrum_rows(points, _with_status(res), model=args.model, damper=args.damper,
+                             method=args.method)
     from suspension_ctrl import hybrid
 
     kw = {}
@@ -427,7 +424,7 @@ def _bistate_rows(args: argparse.Namespace, ratio: np.ndarray, zeta: np.ndarray,
         _check("--mass-ratio", np.array([kw["mass_ratio"]]), lambda a: a > 0, "> 0")
         _check("--stiffness-ratio", np.array([kw["stiffness_ratio"]]), lambda a: a > 0, "> 0")
     return hybrid.bistate_spectrum(ratio, zeta, alpha, damper=args.damper, model=args.model,
-                                   **kw).rows()
+                                   executor=executor, **kw).rows()
 
 
 def _fit_damper(args: argparse.Namespace) -> dict[str, Any]:

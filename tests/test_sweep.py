@@ -201,3 +201,35 @@ def test_limit_curve_on_processes_equals_serial():
     ser = limit_curve([1.0, 2.0], [0.35, 0.7], tol=1e-3, progress=False)
     assert par.identical(ser)
     assert np.all(par["lower_bound"] <= par["upper_bound"])
+
+
+def test_bistate_spectrum_on_processes_equals_serial(small_tasks):
+    from suspension_ctrl.hybrid import bistate_spectrum
+
+    args = (np.geomspace(0.2, 20.0, 9), [0.2, 0.6], [0.0, 0.5])
+    ser = bistate_spectrum(*args, damper="jounce-rebound", progress=False).dataset
+    par = bistate_spectrum(*args, damper="jounce-rebound", executor=2, progress=False).dataset
+    assert ser.identical(par)
+    # alpha = 1 is the linear damper: the closed form, independent of the hybrid layer
+    lin = bistate_spectrum(args[0], [0.3], [1.0], damper="switched", executor=2,
+                           progress=False)["peak_acceleration"].values.ravel()
+    ref = closed_form.normalised_peaks(args[0], 0.3, ("acceleration",))["acceleration"].peak
+    assert np.allclose(lin, ref, rtol=1e-10, atol=0)
+
+
+def test_quarter_car_point_without_damping_after_the_bump_fails_alone(capsys):
+    # switched to zero damping after the bump: two undamped modes whose sum never
+    # repeats, so that point's exact peak search has no end; the damped point is solved
+    from suspension_ctrl.hybrid import bistate_spectrum
+
+    spec = bistate_spectrum([1.0], [0.0, 0.3], [1.0], damper="switched", model="quarter-car",
+                            progress=False).dataset
+    assert spec["status"].values.ravel().tolist() == ["failed", "ok"]
+    assert "add damping" in spec["message"].values.ravel()[0]
+    assert np.isnan(spec["peak_acceleration"].values[0, 0, 0])
+    assert spec["switches_on_bump"].values[0, 0, 0] == -1
+    code = main(["spectrum", "--model", "quarter-car", "--damper", "switched", "--zeta",
+                 "0,0.3", "--alpha", "1", "--ratio", "1", "--format", "csv"])
+    out = capsys.readouterr().out.splitlines()
+    assert code == 1 and out[0].endswith(",status,message")
+    assert out[1].split(",")[-2:][0] == "failed" and out[2].endswith(",ok,")

@@ -380,26 +380,113 @@ def _sdof_table(z: np.ndarray, a: np.ndarray, damper: str) -> np.ndarray:
     return table
 
 
-def _sdof_sweep(r, z, a, damper, data, names) -> list[tuple[int, int, int]]:
-    """Fill ``data`` for every SDOF cell the vectorised path certifies; returns the rest."""
-    from suspension_ctrl.hybrid import sdof_sweep
+#: Typical cost of one bi-state spectrum point [s], by model (sets a sweep's chunk size).
+BISTATE_SECONDS_PER_POINT = {"sdof": 1e-4, "quarter-car": 5e-3}
+_PARTS = ("peak", "primary", "residual", "peak_time")
 
-    rr, zz, aa = (x.ravel() for x in np.meshgrid(r, z, a, indexing="ij"))
-    out, redo = sdof_sweep.sweep(rr, _sdof_table(zz, aa, damper), damper == "jounce-rebound")
-    shape = (r.size, z.size, a.size)
-    mag = out["peak"]  # (phase, output, point)
-    phase = np.argmax(mag, axis=0)
-    peak = np.take_along_axis(mag, phase[None], axis=0)[0]
-    t_peak = np.take_along_axis(out["time"], phase[None], axis=0)[0] * rr / TWO_PI
-    for j, q in enumerate(sdof_sweep.OUTPUTS):
-        if q not in names:
-            continue
-        data[f"peak_{q}"][...] = peak[j].reshape(shape)
-        data[f"primary_{q}"][...] = mag[0, j].reshape(shape)
-        data[f"residual_{q}"][...] = mag[1, j].reshape(shape)
-        data[f"peak_time_{q}"][...] = t_peak[j].reshape(shape)
-    data["switches_on_bump"][...] = out["switches"].reshape(shape)
-    return [tuple(int(x) for x in np.unravel_index(c, shape)) for c in np.flatnonzero(redo)]
+
+def _bistate_names(model: str) -> dict[str, str]:
+    """The spectrum's quantities, with the plant output of each."""
+    if model == "sdof":
+        return {q: q for q in ("acceleration", "displacement", "relative_displacement",
+                               "relative_velocity")}
+    from suspension_ctrl.analysis.quarter_car import SPECTRUM_OUTPUTS
+
+    return dict(SPECTRUM_OUTPUTS)
+
+
+def bistate_kernel(ratio: np.ndarray, zeta: np.ndarray, alpha: np.ndarray, damper: str,
+                   model: str, mass_ratio: float, stiffness_ratio: float
+                   ) -> dict[str, np.ndarray]:
+    """Sweep kernel: a bi-state spectrum's columns at points ``(ratio, zeta, alpha)[i]``.
+
+    The SDOF's points are solved together by :func:`suspension_ctrl.hybrid.sdof_sweep.
+    sweep` (any it cannot certify, and every quarter-car point, by
+    :func:`~suspension_ctrl.hybrid.integrate.simulate`). Columns ``peak_<q>``,
+    ``primary_<q>``, ``residual_<q>``, ``peak_time_<q>`` (``t/tp``) and
+    ``switches_on_bump``.
+    """
+    names = _bistate_names(model)
+    n = np.size(ratio)
+    out = {f"{part}_{q}": np.zeros(n) for q in names for part in _PARTS}
+    out["switches_on_bump"] = np.zeros(n, int)
+    redo = np.arange(n)
+    if model == "sdof":
+        from suspension_ctrl.hybrid import sdof_sweep
+
+        found, again = sdof_sweep.sweep(ratio, _sdof_table(zeta, alpha, damper),
+                                        damper == "jounce-rebound")
+        mag = found["peak"]  # (phase, output, point)
+        phase = np.argmax(mag, axis=0)
+        peak = np.take_along_axis(mag, phase[None], axis=0)[0]
+        t_peak = np.take_along_axis(found["time"], phase[None], axis=0)[0] * ratio / TWO_PI
+        for j, q in enumerate(sdof_sweep.OUTPUTS):
+            if q in names:
+                out[f"peak_{q}"][:] = peak[j]
+                out[f"primary_{q}"][:] = mag[0, j]
+                out[f"residual_{q}"][:] = mag[1, j]
+                out[f"peak_time_{q}"][:] = t_peak[j]
+        out["switches_on_bump"][:] = found["switches"]
+        redo = np.flatnonzero(again)
+        plant = sdof_plant()
+    else:
+        plant = quarter_car_plant(mass_ratio, stiffness_ratio)
+    for i in redo:
+        res = simulate(plant, make_damper(damper, float(zeta[i]), float(alpha[i])),
+                       float(ratio[i]))
+        for q, o in names.items():
+            out[f"peak_{q}"][i] = res.peaks[o]
+            out[f"primary_{q}"][i] = res.primary[o]
+            out[f"residual_{q}"][i] = res.residual[o]
+            out[f"peak_time_{q}"][i] = res.peak_times[o]
+        out["switches_on_bump"][i] = int(np.sum(res.switch_times <= 1.0))
+    return out
+
+
+#: Typical cost of one :func:`bistate_rk4_kernel` point [s] (sets a sweep's chunk size).
+BISTATE_RK4_SECONDS_PER_POINT = 5e-3
+
+
+def bistate_rk4_kernel(ratio: np.ndarray, zeta: np.ndarray, alpha: np.ndarray,
+                       damper: str) -> dict[str, np.ndarray]:
+    """Sweep kernel: the reference study's RK4 (step ``tp/10``) peaks of the bi-state SDOF.
+
+    Columns ``peak_acceleration`` (over ``wn**2 hb``), ``peak_displacement`` and
+    ``peak_relative_displacement`` (over ``hb``), read off the samples.
+    """
+    from suspension_ctrl.hybrid.numerical import rk4_thesis
+
+    plant = sdof_plant()
+    qs = ("acceleration", "displacement", "relative_displacement")
+    out = {f"peak_{q}": np.empty(np.size(ratio)) for q in qs}
+    for i, (r, z, a) in enumerate(zip(np.ravel(ratio), np.ravel(zeta), np.ravel(alpha),
+                                      strict=True)):
+        pk = rk4_thesis(plant, make_damper(damper, float(z), float(a)), float(r)).peaks
+        for q in qs:
+            out[f"peak_{q}"][i] = pk[q]
+    return out
+
+
+def bistate_sweep(ratio: np.ndarray, zeta: np.ndarray, alpha: np.ndarray, damper: str,
+                  model: str, mass_ratio: float = 0.1, stiffness_ratio: float = 10.0, *,
+                  executor: object = None, progress: bool | None = None
+                  ) -> tuple[dict[str, np.ndarray], sweep.SweepResult]:
+    """The grid ``ratio x zeta x alpha`` (validated 1-D levels) as points, and its columns.
+
+    The columns of :func:`bistate_kernel` without the labelled dataset of
+    :func:`bistate_spectrum`; ``executor`` and ``progress`` as in
+    :func:`suspension_ctrl.sweep.run`.
+    """
+    rr, zz, aa = (x.ravel() for x in np.meshgrid(ratio, zeta, alpha, indexing="ij"))
+    points = {"ratio": rr, "zeta": zz, "alpha": aa}
+    names = _bistate_names(model)
+    res = sweep.run(bistate_kernel, points, seconds_per_point=BISTATE_SECONDS_PER_POINT[model],
+                    executor=executor, progress=progress, desc=f"{damper} spectrum",
+                    names=[f"{p}_{q}" for q in names for p in _PARTS],
+                    damper=damper, model=model, mass_ratio=mass_ratio,
+                    stiffness_ratio=stiffness_ratio)
+    res.columns.setdefault("switches_on_bump", np.full(rr.size, -1))
+    return points, res
 
 
 def bistate_spectrum(
@@ -410,7 +497,9 @@ def bistate_spectrum(
     model: str = "sdof",
     mass_ratio: float = 0.1,
     stiffness_ratio: float = 10.0,
-    progress: bool = False,
+    progress: bool | None = None,
+    *,
+    executor: object = None,
 ) -> ShockSpectrum:
     """Exact normalised shock response spectrum with a bi-state damper.
 
@@ -433,19 +522,25 @@ def bistate_spectrum(
         Quarter car: ``mu / ms`` [-] (default 0.1).
     stiffness_ratio : float
         Quarter car: ``kt / ks`` [-] (default 10).
-    progress : bool
-        Show a progress bar (tqdm) over the points solved one at a time (the quarter
-        car; the SDOF is swept all at once by
-        :func:`suspension_ctrl.hybrid.sdof_sweep.sweep`, with
-        :func:`~suspension_ctrl.hybrid.integrate.simulate` for any point it cannot
-        certify).
+    progress : bool or None
+        Progress bar (tqdm) on stderr: ``None`` (default) when stderr is a terminal and
+        the sweep takes more than 2 s, ``True`` always, ``False`` never. The SDOF's
+        points are swept together by :func:`suspension_ctrl.hybrid.sdof_sweep.sweep`
+        (with :func:`~suspension_ctrl.hybrid.integrate.simulate` for any point it
+        cannot certify), the quarter car's one at a time.
+    executor : None, int or executor
+        Where the points are solved (:func:`suspension_ctrl.sweep.run`): ``None`` in
+        this process, an int ``N`` on ``N`` local processes, a ``concurrent.futures``
+        executor or a ``dask.distributed.Client``; every executor gives the same result.
 
     Returns
     -------
     ShockSpectrum
         Dimensions ``ratio``, ``zeta``, ``alpha``; for each quantity ``peak_q``,
         ``primary_q``, ``residual_q``, ``peak_time_q`` (``t/tp``), and
-        ``switches_on_bump`` (damper switches while the wheel is on the bump).
+        ``switches_on_bump`` (damper switches while the wheel is on the bump); with
+        ``status`` and ``message`` when some point's solution failed (its values
+        ``nan``, ``switches_on_bump`` -1).
         Accelerations over ``wn^2 hb``, displacements over ``hb``.
     """
     import xarray as xr
@@ -468,40 +563,19 @@ def bistate_spectrum(
             f"got {top:g}")
     if damper == "linear" and a.size > 1:
         raise ParameterError(f"`alpha`: the linear damper takes no alpha, got {a.tolist()}")
-    if model == "sdof":
-        plant = sdof_plant()
-        names = {q: q for q in ("acceleration", "displacement", "relative_displacement",
-                                "relative_velocity")}
-        attrs: dict[str, float] = {}
-    elif model == "quarter-car":
-        from suspension_ctrl.analysis.quarter_car import SPECTRUM_OUTPUTS
-
-        plant = quarter_car_plant(mass_ratio, stiffness_ratio)
-        names = dict(SPECTRUM_OUTPUTS)
-        attrs = dict(plant.attrs)
-    else:
+    if model not in BISTATE_SECONDS_PER_POINT:
         raise ParameterError(f"`model`: must be 'sdof' or 'quarter-car', got {model!r}")
+    names = _bistate_names(model)
+    attrs = {} if model == "sdof" else dict(quarter_car_plant(mass_ratio, stiffness_ratio).attrs)
+    _, res = bistate_sweep(r, z, a, damper, model, mass_ratio, stiffness_ratio,
+                           executor=executor, progress=progress)
     shape = (r.size, z.size, a.size)
-    data = {f"{part}_{q}": np.zeros(shape) for q in names
-            for part in ("peak", "primary", "residual", "peak_time")}
-    data["switches_on_bump"] = np.zeros(shape, int)
-    cells = [(i, j, k) for i in range(r.size) for j in range(z.size) for k in range(a.size)]
-    if model == "sdof":
-        cells = _sdof_sweep(r, z, a, damper, data, names)
-    it = cells
-    if progress:
-        from tqdm.auto import tqdm
-
-        it = tqdm(cells, desc=f"{damper} spectrum", unit="point")
-    for i, j, k in it:
-        res = simulate(plant, make_damper(damper, float(z[j]), float(a[k])), float(r[i]))
-        peaks, times = res.peaks, res.peak_times
-        for q, out in names.items():
-            data[f"peak_{q}"][i, j, k] = peaks[out]
-            data[f"primary_{q}"][i, j, k] = res.primary[out]
-            data[f"residual_{q}"][i, j, k] = res.residual[out]
-            data[f"peak_time_{q}"][i, j, k] = times[out]
-        data["switches_on_bump"][i, j, k] = int(np.sum(res.switch_times <= 1.0))
+    data = {f"{part}_{q}": res.columns[f"{part}_{q}"].reshape(shape) for q in names
+            for part in _PARTS}
+    data["switches_on_bump"] = res.columns["switches_on_bump"].reshape(shape)
+    if not res.ok.all():
+        data["status"] = res.status.astype(object).reshape(shape)
+        data["message"] = res.message.reshape(shape)
     dims = ("ratio", "zeta", "alpha")
     ds = xr.Dataset({key: (dims, val) for key, val in data.items()},
                     coords={"ratio": r, "zeta": z, "alpha": a,
