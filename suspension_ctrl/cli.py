@@ -339,7 +339,8 @@ def _spectrum_rows(args: argparse.Namespace, executor: object) -> Rows | list[di
         k = 10.0 if args.stiffness_ratio is None else args.stiffness_ratio
         _check("--mass-ratio", np.array([m]), lambda a: a > 0, "> 0")
         _check("--stiffness-ratio", np.array([k]), lambda a: a > 0, "> 0")
-        return quarter_car_spectrum(ratio, zeta, mass_ratio=m, stiffness_ratio=k).rows()
+        return quarter_car_spectrum(ratio, zeta, mass_ratio=m, stiffness_ratio=k,
+                                    executor=executor).rows()
     for opt in ("--mass-ratio", "--stiffness-ratio"):
         if getattr(args, opt[2:].replace("-", "_")) is not None:
             raise ParameterError(f"`{opt}`: applies only to --model quarter-car")

@@ -233,3 +233,13 @@ def test_quarter_car_point_without_damping_after_the_bump_fails_alone(capsys):
     out = capsys.readouterr().out.splitlines()
     assert code == 1 and out[0].endswith(",status,message")
     assert out[1].split(",")[-2:][0] == "failed" and out[2].endswith(",ok,")
+
+
+def test_quarter_car_spectrum_on_processes_equals_serial(small_tasks):
+    from suspension_ctrl.analysis.quarter_car import quarter_car_spectrum
+
+    args = (np.geomspace(0.3, 100.0, 21), [0.0, 0.2, 0.4])
+    ser = quarter_car_spectrum(*args, progress=False)
+    par = quarter_car_spectrum(*args, executor=2, progress=False)
+    assert ser.dataset.identical(par.dataset)
+    assert ser.rows().to_json() == par.rows().to_json()

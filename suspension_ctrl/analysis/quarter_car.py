@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from suspension_ctrl import sweep
 from suspension_ctrl import validation as v
 from suspension_ctrl.constants import G
 from suspension_ctrl.engine import modal
@@ -149,11 +150,48 @@ def normalised_matrices(
     return tuple(np.stack(x) for x in zip(*out, strict=True))
 
 
+#: Typical cost of one quarter-car spectrum point [s] (sets a sweep's chunk size).
+QC_SECONDS_PER_POINT = 2e-5
+_QC_PARTS = ("peak", "primary", "residual", "peak_time", "primary_time", "residual_time")
+
+
+def quarter_car_kernel(ratio: np.ndarray, zeta: np.ndarray, mass_ratio: float,
+                       stiffness_ratio: float) -> dict[str, np.ndarray]:
+    """Sweep kernel: the quarter-car spectrum's columns at points ``(ratio[i], zeta[i])``.
+
+    ``<part>_<q>`` for ``q`` in :data:`SPECTRUM_OUTPUTS` and ``part`` in ``peak``,
+    ``primary``, ``residual`` (over ``wn1**2 hb``, ``hb`` or ``kt hb``) and their times
+    ``peak_time``, ``primary_time``, ``residual_time`` (over ``tp``); ``min_tyre_force``.
+    """
+    zu, iz = np.unique(zeta, return_inverse=True)
+    a, b, c, d = normalised_matrices(zu, mass_ratio, stiffness_ratio)
+    m = modal.modal_response(a[iz], b[iz], c[iz], d[iz], ratio)
+    to_tau = ratio / modal.TWO_PI
+    out = {}
+    exts = modal.outputs_extremes(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()])
+    for name, ext in zip(SPECTRUM_OUTPUTS, exts, strict=True):
+        out[f"peak_{name}"] = ext.peak
+        out[f"primary_{name}"] = ext.primary
+        out[f"residual_{name}"] = ext.residual
+        out[f"peak_time_{name}"] = ext.peak_time * to_tau
+        for which in ("primary", "residual"):
+            mx, mn = getattr(ext, f"{which}_max"), getattr(ext, f"{which}_min")
+            t = np.where(np.abs(mx) >= np.abs(mn), getattr(ext, f"{which}_max_time"),
+                         getattr(ext, f"{which}_min_time"))
+            out[f"{which}_time_{name}"] = t * to_tau
+        if name == "tyre_force":
+            out["min_tyre_force"] = np.minimum(ext.primary_min, ext.residual_min)
+    return out
+
+
 def quarter_car_spectrum(
     ratio: Sequence[float] | np.ndarray,
     zeta: Sequence[float] | np.ndarray,
     mass_ratio: float = 0.1,
     stiffness_ratio: float = 10.0,
+    *,
+    executor: object = None,
+    progress: bool | None = None,
 ) -> ShockSpectrum:
     """Exact normalised shock response spectrum of the quarter car.
 
@@ -168,6 +206,11 @@ def quarter_car_spectrum(
         ``mu / ms`` [-].
     stiffness_ratio : float
         ``kt / ks`` [-].
+    executor : None, int or executor
+        Where the points are solved (:func:`suspension_ctrl.sweep.run`); every executor
+        gives the same result, bit for bit.
+    progress : bool or None
+        Progress bar on stderr (default: when stderr is a terminal, after 2 s).
 
     Returns
     -------
@@ -192,37 +235,33 @@ def quarter_car_spectrum(
     v.within("zeta", z, 0.0, 1e3)
     mr = v.positive_scalar("mass_ratio", mass_ratio)
     kr = v.positive_scalar("stiffness_ratio", stiffness_ratio)
-    a, b, c, d = normalised_matrices(z, mr, kr)
-    rr, iz = np.meshgrid(r, np.arange(z.size), indexing="ij")
-    rf, izf = rr.ravel(), iz.ravel()
-    m = modal.modal_response(a[izf], b[izf], c[izf], d[izf], rf)
+    rr, zz = np.meshgrid(r, z, indexing="ij")
+    res = sweep.run(quarter_car_kernel, {"ratio": rr.ravel(), "zeta": zz.ravel()},
+                    seconds_per_point=QC_SECONDS_PER_POINT, executor=executor,
+                    progress=progress, desc="quarter-car spectrum",
+                    names=[*(f"{p}_{q}" for q in SPECTRUM_OUTPUTS for p in _QC_PARTS),
+                           "min_tyre_force"],
+                    mass_ratio=mr, stiffness_ratio=kr)
     shape = rr.shape
-    data = {}
-    to_tau = rf / modal.TWO_PI
     units = {"acceleration": "xs''/(wn1^2 hb)", "unsprung_acceleration": "xu''/(wn1^2 hb)",
              "relative_displacement": "(xs - xu)/hb", "displacement": "xs/hb",
              "tyre_force": "kt (y - xu)/(kt hb)"}
     dims = ("ratio", "zeta")
-    all_ext = modal.outputs_extremes(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()])
-    for (name, _), ext in zip(SPECTRUM_OUTPUTS.items(), all_ext, strict=True):
+    data = {}
+    for name in SPECTRUM_OUTPUTS:
         at = {"units": units[name]}
-        data[f"peak_{name}"] = (dims, ext.peak.reshape(shape), {**at, "long_name": f"peak {name}"})
-        data[f"primary_{name}"] = (dims, ext.primary.reshape(shape), at)
-        data[f"residual_{name}"] = (dims, ext.residual.reshape(shape), at)
-        for key, t in (("peak_time", ext.peak_time), ("primary_time", None),
-                       ("residual_time", None)):
-            if t is None:
-                which = key.split("_")[0]
-                mx = getattr(ext, f"{which}_max")
-                mn = getattr(ext, f"{which}_min")
-                t = np.where(np.abs(mx) >= np.abs(mn), getattr(ext, f"{which}_max_time"),
-                             getattr(ext, f"{which}_min_time"))
-            data[f"{key}_{name}"] = (dims, (t * to_tau).reshape(shape), {"units": "t/tp"})
+        col = {p: res.columns[f"{p}_{name}"].reshape(shape) for p in _QC_PARTS}
+        data[f"peak_{name}"] = (dims, col["peak"], {**at, "long_name": f"peak {name}"})
+        data[f"primary_{name}"] = (dims, col["primary"], at)
+        data[f"residual_{name}"] = (dims, col["residual"], at)
+        for key in ("peak_time", "primary_time", "residual_time"):
+            data[f"{key}_{name}"] = (dims, col[key], {"units": "t/tp"})
         if name == "tyre_force":
-            data["min_tyre_force"] = (
-                dims, np.minimum(ext.primary_min, ext.residual_min).reshape(shape),
-                {"units": units[name]},
-            )
+            data["min_tyre_force"] = (dims, res.columns["min_tyre_force"].reshape(shape),
+                                      {"units": units[name]})
+    if not res.ok.all():
+        data["status"] = (dims, res.status.astype(object).reshape(shape))
+        data["message"] = (dims, res.message.reshape(shape))
     ds = xr.Dataset(
         data,
         coords={
