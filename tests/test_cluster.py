@@ -73,3 +73,18 @@ def test_scheduler_that_does_not_answer(capsys):
     assert code == 2 and elapsed < 10.0
     assert err.startswith("suspension-ctrl: error: `--scheduler`: ") and address in err
     assert err.count("\n") == 1
+
+
+def test_peaks_over_speed_of_a_model_on_the_cluster(cluster, small_tasks):
+    from suspension_ctrl.engine.response import peaks_dataset
+    from suspension_ctrl.models.half_car import Axle, HalfCar
+    from suspension_ctrl.roads.profiles import TrapezoidBump
+
+    car = HalfCar(sprung_mass=1200.0, pitch_inertia=1800.0,
+                  front=Axle(1.1, 45.0, 2.4e4, 2.2e3, 2.0e5),
+                  rear=Axle(1.5, 40.0, 2.8e4, 2.0e3, 2.0e5))
+    bump, speeds = TrapezoidBump(height=0.06, length=0.45), np.linspace(1.5, 8.0, 5)
+    serial = peaks_dataset(car, bump, speeds, progress=False)
+    with distributed.Client(cluster) as client:
+        dask = peaks_dataset(car, bump, speeds, executor=client, progress=False)
+    assert serial.identical(dask)
