@@ -52,6 +52,7 @@ R_MIN, R_MAX = 0.1, 100.0
 RESIDUAL_PERIODS = 3
 FR_TOL = 1e-3  # competitor's target on the peak acceleration
 GOAL_SPEEDUP, GOAL_ERROR = 1000.0, 1e-9
+GOAL_US = 5.0  # exact method's cost per point [us], best of 3 on the whole spectrum
 #: Convergence-study points (r, zeta) and the steps-per-shortest-period candidates.
 CONV_R = (0.1, 0.3, 1.0, 3.0, 10.0, 100.0)
 CONV_ZETA = (0.1, 0.9)
@@ -375,12 +376,16 @@ def main() -> int:
     print(f"errors measured on {ref_idx.size} (exact) and {fr_idx.size} (forced_response) points")
     print("=" * 86)
     ok_speed, ok_err = ratio >= GOAL_SPEEDUP, we <= GOAL_ERROR
+    ok_us = us_exact <= GOAL_US
     print(
         f"goal: >= {GOAL_SPEEDUP:.0f}x cheaper per point: {'MET' if ok_speed else 'NOT MET'}"
         f" ({ratio:.0f}x); rel. error <= {GOAL_ERROR:g}: {'MET' if ok_err else 'NOT MET'}"
         f" (worst {we:.2e})"
     )
-    print(f"GOAL {'MET' if ok_speed and ok_err else 'NOT MET'}")
+    print(
+        f"exact {us_exact:.2f} us/pt (target <= {GOAL_US:g} us): {'MET' if ok_us else 'NOT MET'}"
+    )
+    print(f"GOAL {'MET' if ok_speed and ok_err and ok_us else 'NOT MET'}")
     print(f"total benchmark time {time.perf_counter() - t_start:.1f} s")
     return 0
 

@@ -557,6 +557,18 @@ def _uses_modal(r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     return (zeta < 1.0) & ~(((1.0 - r**2) ** 2 + (2.0 * zeta * r) ** 2) < _NEAR_RESONANCE)
 
 
+def _exp_minus_one(zeta: np.ndarray, wd: np.ndarray,
+                   theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Real and imaginary parts of ``e^(lam theta) - 1``, ``lam = -zeta + i wd``, accurate
+    for small ``theta`` (``cos x - 1 = -2 sin(x/2)**2``, ``e^(-zeta theta) - 1`` by
+    ``expm1``)."""
+    half = 0.5 * wd * theta
+    sh, ch = np.sin(half), np.cos(half)
+    cm1 = -2.0 * sh * sh
+    em1 = np.expm1(-zeta * theta)
+    return em1 * (1.0 + cm1) + cm1, (1.0 + em1) * (2.0 * sh * ch)
+
+
 class _Modal:
     """Modal coefficients of each quantity during the bump, for 1-D ``r`` and ``zeta``.
 
@@ -609,12 +621,10 @@ class _Modal:
         dfr, dfi = -rk * self.fi, rk * self.fr
         dkr, dki = -zk * self.kr - wk * self.ki, wk * self.kr - zk * self.ki
         # grid rows: value and slope = row . (1, cos phi, sin phi, Re E, Im E)
-        rows = np.empty((2, nq, n, 5))
-        for i, arr in enumerate((self.c0, self.fr, -self.fi, self.kr, -self.ki)):
-            rows[0, ..., i] = arr.reshape(nq, n)
-        for i, arr in enumerate((np.zeros(nq * n), dfr, -dfi, dkr, -dki)):
-            rows[1, ..., i] = arr.reshape(nq, n)
-        self.rows = np.ascontiguousarray(rows.transpose(0, 2, 1, 3))  # (2, n, nq, 5)
+        zero = np.zeros(nq * n)
+        cols = (self.c0, self.fr, -self.fi, self.kr, -self.ki, zero, dfr, -dfi, dkr, -dki)
+        rows = np.stack([a.reshape(nq, n).T for a in cols], axis=-1).reshape(n, nq, 2, 5)
+        self.rows = np.ascontiguousarray(rows.transpose(0, 2, 1, 3)).reshape(n, 2 * nq, 5)
         # exact start slopes (every quantity is 0 at tau = 0)
         self.start_slope = np.zeros((nq, n))
         for jq, name in enumerate(quantities):
@@ -622,39 +632,47 @@ class _Modal:
                 self.start_slope[jq] = zeta * r * r
             elif name == "relative_velocity":
                 self.start_slope[jq] = -0.5 * r * r
-        # exact values and slopes at the bump's end (phi = 2 pi)
-        decay = np.exp(-zeta * period)
-        ec = decay * np.cos(wd * period)
-        es = decay * np.sin(wd * period)
-        ek, sk = np.tile(ec, nq), np.tile(es, nq)
-        self.end = (self.c0 + self.fr + self.kr * ek - self.ki * sk).reshape(nq, n)
-        self.end_slope = (dfr + dkr * ek - dki * sk).reshape(nq, n)
-        fre, fim = kzr * ec - kzi * es, kzr * es + kzi * ec
-        self.z1 = pr + fre
-        self.v1 = -r * pi - zeta * fre - wd * fim
+        self.dkr, self.dki = dkr, dki
+        self.s0 = self.start_slope.reshape(-1)
+        # values and slopes at the bump's end (phi = 2 pi): q(1) = Re(K (E - 1)) and
+        # q'(1) = q'(0) + Re(K lam (E - 1)) with E = e^(lam T), free of cancellation
+        er, ei = _exp_minus_one(zeta, wd, period)
+        ek, sk = np.tile(er, nq), np.tile(ei, nq)
+        self.end = (self.kr * ek - self.ki * sk).reshape(nq, n)
+        self.end_slope = (self.s0 + dkr * ek - dki * sk).reshape(nq, n)
+        self.z1 = kzr * er - kzi * ei
+        self.v1 = -zeta * self.z1 - wd * (kzr * ei + kzi * er)
         self.point_zeta, self.point_wd, self.point_r = zeta, wd, r
+        self.point_period = period
+        # grid values and slopes at both ends, (point, 2 quantity)
+        self.start = np.concatenate([np.zeros((n, nq)), self.start_slope.T], axis=1)
+        self.stop = np.concatenate([self.end.T, self.end_slope.T], axis=1)
 
     def derivatives(self, tau: np.ndarray, key: np.ndarray, order: int) -> list[np.ndarray]:
         """Theta-derivatives ``0..order`` of the quantity and point ``key`` at ``tau``.
 
-        One evaluation of the closed form (two phasors); the derivatives follow from
-        ``F'' = -r**2 F`` and ``K'' = -K - 2 zeta K'`` (the equation of motion).
+        One evaluation of the closed form (two phasors). The value is taken relative to
+        its exact value 0 at ``tau = 0`` (``q = Re(F (e^(i phi) - 1)) + Re(K (E - 1))``,
+        ``E = e^(lam theta)``), which keeps it accurate where the forced and free parts
+        nearly cancel (short bumps); the derivatives follow from ``F' = i r F``, ``K' =
+        lam K``, ``F'' = -r**2 F`` and ``K'' = -K - 2 zeta K'`` (the equation of motion).
         """
-        r, zeta, wd = self.r[key], self.zeta[key], self.wd[key]
-        theta = self.period[key] * tau
-        phi = TWO_PI * tau
-        c, s = np.cos(phi), np.sin(phi)
-        decay = np.exp(-zeta * theta)
-        ec, es = decay * np.cos(wd * theta), decay * np.sin(wd * theta)
-        fr, fi = self.fr[key], self.fi[key]
-        kr, ki = self.kr[key], self.ki[key]
-        f0 = fr * c - fi * s
-        g0 = kr * ec - ki * es
-        out = [self.c0[key] + f0 + g0]
+        take = np.take
+        r, zeta, wd = take(self.r, key), take(self.zeta, key), take(self.wd, key)
+        fr, fi = take(self.fr, key), take(self.fi, key)
+        kr, ki = take(self.kr, key), take(self.ki, key)
+        theta = take(self.period, key) * tau
+        sh, ch = np.sin(np.pi * tau), np.cos(np.pi * tau)
+        cm1 = -2.0 * sh * sh  # cos(phi) - 1
+        sn = 2.0 * sh * ch  # sin(phi)
+        er, ei = _exp_minus_one(zeta, wd, theta)  # E - 1
+        out = [fr * cm1 - fi * sn + kr * er - ki * ei]
         if order == 0:
             return out
-        f1 = -r * (fr * s + fi * c)
-        g1 = -zeta * g0 - wd * (kr * es + ki * ec)
+        cs, ec = 1.0 + cm1, 1.0 + er
+        f0, f1 = fr * cs - fi * sn, -r * (fr * sn + fi * cs)
+        g0 = kr * ec - ki * ei
+        g1 = -zeta * g0 - wd * (kr * ei + ki * ec)
         out.append(f1 + g1)
         r2 = r * r
         two_zeta = 2.0 * zeta
@@ -682,8 +700,7 @@ def _grid_items(md: _Modal, idx: np.ndarray, m: int, nq: int) -> tuple[tuple, tu
     """
     ng = idx.size
     c, s = _unit_circle(m)
-    period = TWO_PI / md.point_r[idx]
-    h = period / m
+    h = md.point_period[idx] / m
     zeta, wd = md.point_zeta[idx], md.point_wd[idx]
     step = np.exp(-zeta * h) * (np.cos(wd * h) + 1j * np.sin(wd * h))
     powers = np.empty((ng, m + 1), complex)
@@ -696,25 +713,29 @@ def _grid_items(md: _Modal, idx: np.ndarray, m: int, nq: int) -> tuple[tuple, tu
     basis[:, 2] = s
     basis[:, 3] = powers.real
     basis[:, 4] = powers.imag
+    grid = np.matmul(md.rows[idx], basis)  # (ng, 2 nq, m + 1): values, then slopes
+    grid[..., 0] = md.start[idx]
+    grid[..., m] = md.stop[idx]
+    values, slopes = grid[:, :nq], grid[:, nq:]
+    sign = (slopes > 0.0).view(np.int8) - (slopes < 0.0).view(np.int8)
+    sa, sb = sign[..., :-1], sign[..., 1:]
+    rise = values[..., 1:] - values[..., :-1]
+    moves = (rise > 0.0).view(np.int8) - (rise < 0.0).view(np.int8)
+    stride = 2 * nq * (m + 1)
+    flat = np.flatnonzero((sa != sb) & (sa != 0))
+    row, rest = np.divmod(flat, nq * m)
+    jq, k = np.divmod(rest, m)
+    at = row * stride + jq * (m + 1) + k
+    g = grid.reshape(-1)
+    off = nq * (m + 1)
     n = md.n
-    values = np.matmul(md.rows[0, idx], basis)  # (ng, nq, m + 1)
-    slopes = np.matmul(md.rows[1, idx], basis)
-    values[..., 0] = 0.0
-    slopes[..., 0] = md.start_slope[:, idx].T
-    values[..., m] = md.end[:, idx].T
-    slopes[..., m] = md.end_slope[:, idx].T
-    v, d = values.reshape(-1), slopes.reshape(-1)
-    sign = np.sign(d)
-    sa, sb = sign[:-1], sign[1:]
-    flat = np.flatnonzero((sa != sb) & (sa != 0.0))
-    flat = flat[flat % (m + 1) != m]
-    row, rest = np.divmod(flat, nq * (m + 1))
-    jq, k = np.divmod(rest, m + 1)
-    brackets = (sa[flat], jq * n + idx[row], k, v[flat], v[flat + 1], d[flat], d[flat + 1])
-    flat = np.flatnonzero((sa + sb) * (v[1:] - v[:-1]) < 0.0)
-    flat = flat[flat % (m + 1) != m]
-    row, rest = np.divmod(flat, nq * (m + 1))
-    jq, k = np.divmod(rest, m + 1)
+    take = np.take
+    da = take(g, at + off)
+    brackets = (np.sign(da), jq * n + take(idx, row), k, take(g, at), take(g, at + 1), da,
+                take(g, at + off + 1))
+    flat = np.flatnonzero((sa + sb) * moves < 0)
+    row, rest = np.divmod(flat, nq * m)
+    jq, k = np.divmod(rest, m)
     return brackets, (jq * n + idx[row], k)
 
 
@@ -738,20 +759,27 @@ def _hermite_root(qa: np.ndarray, qb: np.ndarray, da: np.ndarray, db: np.ndarray
 
 def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
                    hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stationary points of the quantity and point ``key`` from the starting times ``t``.
+    """Stationary points of the quantity and point ``key`` in ``[lo, hi]``, from ``t``.
 
     Each pass evaluates the closed form once (derivatives 0 to 6) and solves its
-    sixth-order Taylor expansion about ``t`` for the stationary point (Halley's step,
-    then two Newton steps on the polynomial). An element is done when the correction
-    ``delta`` (theta) has ``|delta| max(r, 1) <= 0.01``, where the expansion's remainder
-    is below ``1e-17`` of the modal amplitude ``|F| + |K|``; its value is then the
-    expansion's value at the stationary point. Returns ``(tau, value, done)``; elements
-    not done after four passes, or whose iterate left ``[lo, hi]``, are not done.
+    sixth-order Taylor expansion about the current point for the stationary point
+    (Halley's step, then a Newton step on the polynomial). An element is done when the
+    correction ``delta`` (theta) has ``|delta| max(r, 1) <= 0.01``, where the
+    expansion's remainder is below ``1e-17`` of the modal amplitude ``|F| + |K|``, when
+    the Newton step is below ``1e-4`` of that bound on ``delta`` (what remains, about
+    the step squared times ``|q'''/q''|``, moves the value by far less than rounding),
+    and when the point is in ``[lo,
+    hi]`` widened by a quarter of its width; its value is the expansion's value there.
+    Returns ``(tau, value, done)``; an element that leaves ``[lo, hi]`` widened by its
+    width, or is not done after four passes, is not done.
     """
     tau = t.copy()
     value = np.zeros(t.size)
     done = np.zeros(t.size, bool)
     reach = _TAYLOR_REACH / np.maximum(md.r[key], 1.0)
+    width = hi - lo
+    near_lo, near_hi = lo - 0.25 * width, hi + 0.25 * width
+    far_lo, far_hi = lo - width, hi + width
     active = np.arange(t.size)
     for _ in range(4):
         ka = key[active]
@@ -759,20 +787,21 @@ def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
         c3, c4, c5, c6 = d3 / 2.0, d4 / 6.0, d5 / 24.0, d6 / 120.0
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             dl = -d1 / (d2 - d1 * c3 / d2)
-            for _ in range(2):
-                g = d1 + dl * (d2 + dl * (c3 + dl * (c4 + dl * (c5 + dl * c6))))
-                dg = d2 + dl * (2.0 * c3 + dl * (3.0 * c4 + dl * (4.0 * c5 + dl * 5.0 * c6)))
-                dl = dl - g / dg
+            g = d1 + dl * (d2 + dl * (c3 + dl * (c4 + dl * (c5 + dl * c6))))
+            dg = d2 + dl * (2.0 * c3 + dl * (3.0 * c4 + dl * (4.0 * c5 + dl * 5.0 * c6)))
+            last = g / dg
+            dl = dl - last
             val = d0 + dl * (d1 + dl * (d2 / 2.0 + dl * (c3 / 3.0 + dl * (
                 c4 / 4.0 + dl * (c5 / 5.0 + dl * c6 / 6.0)))))
         new = tau[active] + dl / md.period[ka]
-        finite = np.isfinite(new)
-        inside = finite & (new >= lo[active]) & (new <= hi[active])
-        ok = inside & (np.abs(dl) <= reach[active])
-        tau[active] = np.where(finite, new, tau[active])
+        ra = reach[active]
+        ok = ((np.abs(dl) <= ra) & (np.abs(last) <= 1e-4 * ra)
+              & (new >= near_lo[active]) & (new <= near_hi[active]))
+        going = np.isfinite(new) & (new >= far_lo[active]) & (new <= far_hi[active])
+        tau[active] = np.where(going, new, tau[active])
         value[active] = val
         done[active] = ok
-        active = active[~ok & inside]
+        active = active[~ok & going]
         if active.size == 0:
             break
     return tau, value, done
@@ -850,15 +879,16 @@ def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, .
         keep[s_] = top + 2.0 * err >= best[ks]
         sel = np.flatnonzero(keep)
         sign, key, a, w, qa, qb, da, db, h = (
-            x[sel] for x in (sign, key, a, w, qa, qb, da, db, h))
+            np.take(x, sel) for x in (sign, key, a, w, qa, qb, da, db, h))
     x = _hermite_root(qa, qb, da, db, h)
-    tau, value, done = _newton_taylor(md, key, a + x * w, a - w, a + 2.0 * w)
+    tau, value, done = _newton_taylor(md, key, a + x * w, a, a + w)
     # a stationary point outside the bump is not a candidate (the ends are)
-    inside = (tau >= 0.0) & (tau <= 1.0)
-    redo = np.flatnonzero(~done & inside)
+    inside = done & (tau >= 0.0) & (tau <= 1.0)
+    redo = np.flatnonzero(~done)
     if redo.size:
-        tau[redo], value[redo], inside[redo] = _bracketed_stationary(
-            md, key[redo], a[redo], a[redo] + w[redo])
+        tau[redo], value[redo] = _bracketed_stationary(md, key[redo], sign[redo], a[redo],
+                                                       a[redo] + w[redo])
+        inside[redo] = True
     sel = np.flatnonzero(inside)
     cand = [(key[sel], tau[sel], value[sel], sign[sel])]
     for ek, et, ev in extra:
@@ -884,18 +914,20 @@ def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, .
     return tuple(out)
 
 
-def _bracketed_stationary(md: _Modal, key: np.ndarray, lo: np.ndarray,
-                          hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stationary points in ``[lo, hi]`` by bracketed Newton on exact values.
+def _bracketed_stationary(md: _Modal, key: np.ndarray, sign: np.ndarray, lo: np.ndarray,
+                          hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Best value of ``sign * q`` on ``[lo, hi]`` from a bracketed Newton solve of ``q' = 0``.
 
-    Returns ``(tau, value, found)``; ``found`` is false where ``q'`` does not change sign
-    between the (exactly evaluated) ends.
+    The ends are evaluated exactly; where ``q'`` changes sign between them its root is
+    solved by bracketed Newton iterations, and the best of the ends and the root is
+    returned as ``(tau, value)`` (every candidate is a value of ``q`` on ``[lo, hi]``).
     """
-    glo = md.derivatives(lo, key, 1)[1]
-    ghi = md.derivatives(hi, key, 1)[1]
-    found = (glo * ghi <= 0.0) & ~((glo == 0.0) & (ghi == 0.0))
-    tau = lo.copy()
-    f = np.flatnonzero(found)
+    qlo, glo = md.derivatives(lo, key, 1)
+    qhi, ghi = md.derivatives(hi, key, 1)
+    up = sign * qhi > sign * qlo
+    tau = np.where(up, hi, lo)
+    value = np.where(up, qhi, qlo)
+    f = np.flatnonzero((glo * ghi <= 0.0) & ~((glo == 0.0) & (ghi == 0.0)))
     if f.size:
         kf = key[f]
 
@@ -905,9 +937,11 @@ def _bracketed_stationary(md: _Modal, key: np.ndarray, lo: np.ndarray,
 
         t, _, _, _ = bracketed_newton(slope, lo[f], hi[f], glo[f], ghi[f], step_tol=1e-12,
                                       width_tol=1e-15, max_iter=60)
-        tau[f] = t
-    value = md.derivatives(tau, key, 0)[0]
-    return tau, value, found
+        q = md.derivatives(t, kf, 0)[0]
+        better = sign[f] * q > sign[f] * value[f]
+        tau[f] = np.where(better, t, tau[f])
+        value[f] = np.where(better, q, value[f])
+    return tau, value
 
 
 def _modal_residual(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, ...]:
