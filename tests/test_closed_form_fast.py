@@ -195,7 +195,7 @@ def test_spectrum_sample_matches_reference():
 # --------------------------------------------------------------------------------------
 # The machinery's safety nets, forced into use, still give the reference answers
 # --------------------------------------------------------------------------------------
-COARSE_POINTS = [(0.15, 0.1), (0.35, 0.05), (0.9, 0.2), (3.0, 0.02)]
+COARSE_POINTS = [(0.15, 0.1), (0.35, 0.05), (0.9, 0.2), (3.0, 0.02), (50.0, 0.1), (340.0, 5e-5)]
 
 
 def _check_primary(got, r, zeta, rel=1e-11):

@@ -769,7 +769,8 @@ def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
     the Newton step is below ``1e-4`` of that bound on ``delta`` (what remains, about
     the step squared times ``|q'''/q''|``, moves the value by far less than rounding),
     and when the point is in ``[lo,
-    hi]`` widened by a quarter of its width; its value is the expansion's value there.
+    hi]`` (widened by ``1e-6`` of its width, for grid rounding); its value is the
+    expansion's value there.
     Returns ``(tau, value, done)``; an element that leaves ``[lo, hi]`` widened by its
     width, or is not done after four passes, is not done.
     """
@@ -778,7 +779,7 @@ def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
     done = np.zeros(t.size, bool)
     reach = _TAYLOR_REACH / np.maximum(md.r[key], 1.0)
     width = hi - lo
-    near_lo, near_hi = lo - 0.25 * width, hi + 0.25 * width
+    near_lo, near_hi = lo - 1e-6 * width, hi + 1e-6 * width
     far_lo, far_hi = lo - width, hi + width
     active = np.arange(t.size)
     for _ in range(4):
@@ -930,10 +931,11 @@ def _bracketed_stationary(md: _Modal, key: np.ndarray, sign: np.ndarray, lo: np.
     f = np.flatnonzero((glo * ghi <= 0.0) & ~((glo == 0.0) & (ghi == 0.0)))
     if f.size:
         kf = key[f]
+        period = md.period[kf]
 
         def slope(a: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             d = md.derivatives(t, kf[a], 2)
-            return d[1], d[2]
+            return d[1], d[2] * period[a]  # q'' per unit tau
 
         t, _, _, _ = bracketed_newton(slope, lo[f], hi[f], glo[f], ghi[f], step_tol=1e-12,
                                       width_tol=1e-15, max_iter=60)
