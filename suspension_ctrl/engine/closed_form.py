@@ -535,8 +535,11 @@ _TAYLOR_REACH = 1e-2
 #: Samples of the sub-grid of an interval where ``q'`` has the same sign at both ends
 #: but ``q`` moves the other way (so ``q'`` has at least two roots inside).
 _SUB_SAMPLES = 16
-#: Largest number of grid values (points times samples) formed at once.
-_BLOCK = 1 << 16
+#: Largest number of grid values (points times samples) formed at once, and of roots
+#: refined at once: arrays of this size are recycled by the allocator between calls
+#: instead of being mapped afresh from the system.
+_BLOCK = 1 << 14
+_ROOTS = 1 << 13
 _TABLES: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
@@ -623,8 +626,10 @@ class _Modal:
         # grid rows: value and slope = row . (1, cos phi, sin phi, Re E, Im E)
         zero = np.zeros(nq * n)
         cols = (self.c0, self.fr, -self.fi, self.kr, -self.ki, zero, dfr, -dfi, dkr, -dki)
-        rows = np.stack([a.reshape(nq, n).T for a in cols], axis=-1).reshape(n, nq, 2, 5)
-        self.rows = np.ascontiguousarray(rows.transpose(0, 2, 1, 3)).reshape(n, 2 * nq, 5)
+        rows = np.empty((n, 2, nq, 5))
+        for i, a in enumerate(cols):
+            rows[:, i // 5, :, i % 5] = a.reshape(nq, n).T
+        self.rows = rows.reshape(n, 2 * nq, 5)
         # exact start slopes (every quantity is 0 at tau = 0)
         self.start_slope = np.zeros((nq, n))
         for jq, name in enumerate(quantities):
@@ -757,9 +762,9 @@ def _hermite_root(qa: np.ndarray, qb: np.ndarray, da: np.ndarray, db: np.ndarray
     return np.clip(np.nan_to_num(x, nan=0.5), 0.0, 1.0)
 
 
-def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
-                   hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stationary points of the quantity and point ``key`` in ``[lo, hi]``, from ``t``.
+def _newton_taylor(md: _Modal, key: np.ndarray, sign: np.ndarray, t: np.ndarray,
+                   lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Local maxima of ``sign * q`` (quantity and point ``key``) in ``[lo, hi]``, from ``t``.
 
     Each pass evaluates the closed form once (derivatives 0 to 6) and solves its
     sixth-order Taylor expansion about the current point for the stationary point
@@ -768,12 +773,18 @@ def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
     expansion's remainder is below ``1e-17`` of the modal amplitude ``|F| + |K|``, when
     the Newton step is below ``1e-4`` of that bound on ``delta`` (what remains, about
     the step squared times ``|q'''/q''|``, moves the value by far less than rounding),
-    and when the point is in ``[lo,
-    hi]`` (widened by ``1e-6`` of its width, for grid rounding); its value is the
-    expansion's value there.
+    when the curvature there has the sign of a maximum of ``sign * q``, and when the
+    point is in ``[lo, hi]`` (widened by ``1e-6`` of its width, for grid rounding); its
+    value is the expansion's value there.
     Returns ``(tau, value, done)``; an element that leaves ``[lo, hi]`` widened by its
-    width, or is not done after four passes, is not done.
+    width, or is not done after four passes, is not done. Elements are processed in
+    blocks of ``_ROOTS``.
     """
+    if t.size > _ROOTS:
+        parts = [_newton_taylor(md, key[s_:s_ + _ROOTS], sign[s_:s_ + _ROOTS],
+                                t[s_:s_ + _ROOTS], lo[s_:s_ + _ROOTS], hi[s_:s_ + _ROOTS])
+                 for s_ in range(0, t.size, _ROOTS)]
+        return tuple(np.concatenate(x) for x in zip(*parts, strict=True))
     tau = t.copy()
     value = np.zeros(t.size)
     done = np.zeros(t.size, bool)
@@ -796,7 +807,7 @@ def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
                 c4 / 4.0 + dl * (c5 / 5.0 + dl * c6 / 6.0)))))
         new = tau[active] + dl / md.period[ka]
         ra = reach[active]
-        ok = ((np.abs(dl) <= ra) & (np.abs(last) <= 1e-4 * ra)
+        ok = ((np.abs(dl) <= ra) & (np.abs(last) <= 1e-4 * ra) & (sign[active] * dg <= 0.0)
               & (new >= near_lo[active]) & (new <= near_hi[active]))
         going = np.isfinite(new) & (new >= far_lo[active]) & (new <= far_hi[active])
         tau[active] = np.where(going, new, tau[active])
@@ -882,7 +893,7 @@ def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, .
         sign, key, a, w, qa, qb, da, db, h = (
             np.take(x, sel) for x in (sign, key, a, w, qa, qb, da, db, h))
     x = _hermite_root(qa, qb, da, db, h)
-    tau, value, done = _newton_taylor(md, key, a + x * w, a, a + w)
+    tau, value, done = _newton_taylor(md, key, sign, a + x * w, a, a + w)
     # a stationary point outside the bump is not a candidate (the ends are)
     inside = done & (tau >= 0.0) & (tau <= 1.0)
     redo = np.flatnonzero(~done)
@@ -965,21 +976,20 @@ def _modal_residual(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, 
         dq0[i] = alpha * v1 + beta * (-z1 - 2.0 * zeta * v1)
     bb = dq0 + zeta * q0
     u = (np.arctan2(bb, q0 * wd) + np.arctan2(wd, zeta) + 0.5 * np.pi) / np.pi
-    fu = np.floor(u)
-    th1 = np.pi * (u - fu) / wd
-    amp = np.hypot(q0 * wd, bb)
-    v_1 = np.where(np.mod(fu, 2.0) == 1.0, 1.0, -1.0) * amp * np.exp(-zeta * th1)
-    th2 = th1 + np.pi / wd
-    v_2 = -v_1 * np.exp(-zeta * np.pi / wd)
+    fu = np.floor(u)  # -1, 0, 1 or 2; odd: the first stationary point is a maximum
+    half = np.pi / wd
+    th1 = (u - fu) * half
+    v_1 = np.where(np.abs(fu) == 1.0, 1.0, -1.0) * np.hypot(q0 * wd, bb) * np.exp(-zeta * th1)
+    v_2 = -v_1 * np.exp(-zeta * half)
+    th2 = th1 + half
+    # the two stationary values have opposite signs: the positive one may be the max
+    first = v_1 > 0.0
+    high, t_high = np.where(first, v_1, v_2), np.where(first, th1, th2)
+    low, t_low = np.where(first, v_2, v_1), np.where(first, th2, th1)
+    up, down = high > q0, low < q0
     to_tau = md.point_r / TWO_PI
-    out = []
-    for sg in (1.0, -1.0):
-        best, when = sg * q0, np.zeros_like(q0)
-        for val, th in ((sg * v_1, th1), (sg * v_2, th2)):
-            up = val > best
-            best = np.where(up, val, best)
-            when = np.where(up, th, when)
-        out += [sg * best, 1.0 + when * to_tau]
+    out = [np.where(up, high, q0), 1.0 + np.where(up, t_high, 0.0) * to_tau,
+           np.where(down, low, q0), 1.0 + np.where(down, t_low, 0.0) * to_tau]
     und = zeta == 0.0
     if und.any():
         radius = np.hypot(q0, dq0)
