@@ -544,7 +544,19 @@ _TABLES: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def _unit_circle(m: int) -> tuple[np.ndarray, np.ndarray]:
-    """``cos(2 pi k / m)`` and ``sin(2 pi k / m)`` for ``k = 0..m``, cached per ``m``."""
+    """``cos(2 pi k / m)`` and ``sin(2 pi k / m)`` for ``k = 0..m``, cached per ``m``.
+
+    Parameters
+    ----------
+    m : int
+        Grid intervals across the bump.
+
+    Returns
+    -------
+    tuple of ndarray
+        Cosines and sines [-] of the bump's phase ``phi = 2 pi tau`` at ``tau = k / m``
+        (exact at ``k = 0`` and ``k = m``). Read-only by convention: shared by calls.
+    """
     table = _TABLES.get(m)
     if table is None:
         phase = TWO_PI * np.arange(m + 1) / m
@@ -555,16 +567,41 @@ def _unit_circle(m: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _uses_modal(r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
-    """Points whose bump response is evaluated in modal form (underdamped or undamped,
-    away from resonance, where the forced and free parts do not cancel)."""
+    """Points whose bump response is evaluated in modal form.
+
+    Parameters
+    ----------
+    r, zeta : ndarray
+        Frequency ratio [-] and damping ratio [-], 1-D.
+
+    Returns
+    -------
+    ndarray of bool
+        ``0 <= zeta < 1`` and ``(1 - r**2)**2 + (2 zeta r)**2 >= 1e-4``: below critical
+        damping and away from resonance, where the forced and free parts do not cancel.
+    """
     return (zeta < 1.0) & ~(((1.0 - r**2) ** 2 + (2.0 * zeta * r) ** 2) < _NEAR_RESONANCE)
 
 
 def _exp_minus_one(zeta: np.ndarray, wd: np.ndarray,
                    theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Real and imaginary parts of ``e^(lam theta) - 1``, ``lam = -zeta + i wd``, accurate
-    for small ``theta`` (``cos x - 1 = -2 sin(x/2)**2``, ``e^(-zeta theta) - 1`` by
-    ``expm1``)."""
+    """Real and imaginary parts of ``e^(lam theta) - 1``, ``lam = -zeta + i wd``.
+
+    Accurate for small ``theta`` too: ``cos x - 1 = -2 sin(x/2)**2`` and ``e^(-zeta
+    theta) - 1`` by ``expm1``.
+
+    Parameters
+    ----------
+    zeta, wd : ndarray
+        Damping ratio [-] and damped natural frequency over ``wn`` [-].
+    theta : ndarray
+        Normalised time ``wn t`` [rad].
+
+    Returns
+    -------
+    tuple of ndarray
+        ``Re(e^(lam theta)) - 1`` and ``Im(e^(lam theta))`` [-].
+    """
     half = 0.5 * wd * theta
     sh, ch = np.sin(half), np.cos(half)
     cm1 = -2.0 * sh * sh
@@ -573,18 +610,30 @@ def _exp_minus_one(zeta: np.ndarray, wd: np.ndarray,
 
 
 class _Modal:
-    """Modal coefficients of each quantity during the bump, for 1-D ``r`` and ``zeta``.
+    """Modal coefficients of each quantity during the bump.
 
     With ``phi = 2 pi tau`` and ``theta = T tau`` (``T = 2 pi / r``), a quantity is
 
         q = c0 + Re(F e^(i phi)) + Re(K e^(lam theta)),   lam = -zeta + i wd,
 
     ``wd = sqrt(1 - zeta**2)``: ``F`` is the steady response to the bump, ``K`` the free
-    part that starts the motion from rest. A theta-derivative multiplies ``F`` by ``i r``
-    and ``K`` by ``lam`` (``|lam| = 1``), so the ``k``-th derivative is bounded by
-    ``|F| r**k + |K| e^(-zeta theta)``. Per-quantity arrays are flat over ``key =
-    quantity * n + point`` (``c0, fr, fi, kr, ki`` for ``c0``, ``F`` and ``K``); the
-    point's ``r``, ``zeta``, ``wd`` and ``T`` are repeated per key too.
+    part that starts the motion from rest, ``c0`` the constant ``1/2`` of the absolute
+    displacement (0 otherwise). A theta-derivative multiplies ``F`` by ``i r`` and ``K``
+    by ``lam`` (``|lam| = 1``), so the ``k``-th derivative is bounded by ``|F| r**k + |K|
+    e^(-zeta theta)``. Per-quantity arrays (``c0``, ``fr``, ``fi``, ``kr``, ``ki`` for
+    ``c0``, ``F`` and ``K``, ``famp = |F|``, ``kamp = |K|``) are flat over ``key =
+    quantity * n + point``, and so are the point's ``r``, ``zeta``, ``wd`` and
+    ``period = T``; ``point_*`` are per point. Units follow the quantities (see
+    :func:`normalised_peaks`), with derivatives per unit ``theta``.
+
+    Parameters
+    ----------
+    r : ndarray
+        Frequency ratios ``w / wn`` [-], 1-D, away from resonance.
+    zeta : ndarray
+        Damping ratios [-], ``0 <= zeta < 1``, like ``r``.
+    quantities : sequence of str
+        Names from :data:`QUANTITIES`.
     """
 
     def __init__(self, r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> None:
@@ -637,14 +686,12 @@ class _Modal:
                 self.start_slope[jq] = zeta * r * r
             elif name == "relative_velocity":
                 self.start_slope[jq] = -0.5 * r * r
-        self.dkr, self.dki = dkr, dki
-        self.s0 = self.start_slope.reshape(-1)
         # values and slopes at the bump's end (phi = 2 pi): q(1) = Re(K (E - 1)) and
         # q'(1) = q'(0) + Re(K lam (E - 1)) with E = e^(lam T), free of cancellation
         er, ei = _exp_minus_one(zeta, wd, period)
         ek, sk = np.tile(er, nq), np.tile(ei, nq)
         self.end = (self.kr * ek - self.ki * sk).reshape(nq, n)
-        self.end_slope = (self.s0 + dkr * ek - dki * sk).reshape(nq, n)
+        self.end_slope = (self.start_slope.reshape(-1) + dkr * ek - dki * sk).reshape(nq, n)
         self.z1 = kzr * er - kzi * ei
         self.v1 = -zeta * self.z1 - wd * (kzr * ei + kzi * er)
         self.point_zeta, self.point_wd, self.point_r = zeta, wd, r
@@ -661,6 +708,21 @@ class _Modal:
         ``E = e^(lam theta)``), which keeps it accurate where the forced and free parts
         nearly cancel (short bumps); the derivatives follow from ``F' = i r F``, ``K' =
         lam K``, ``F'' = -r**2 F`` and ``K'' = -K - 2 zeta K'`` (the equation of motion).
+
+        Parameters
+        ----------
+        tau : ndarray
+            Times over the bump's duration [-], in ``[0, 1]``.
+        key : ndarray of int
+            ``quantity * n + point``, like ``tau``.
+        order : int
+            Highest derivative.
+
+        Returns
+        -------
+        list of ndarray
+            ``q, dq/dtheta, ..., d^order q / dtheta^order`` in the quantity's unit per
+            ``rad**k``.
         """
         take = np.take
         r, zeta, wd = take(self.r, key), take(self.zeta, key), take(self.wd, key)
@@ -688,7 +750,23 @@ class _Modal:
         return out
 
     def bound(self, key: np.ndarray, order: int, theta: np.ndarray) -> np.ndarray:
-        """Bound on ``|q^(order)|`` (theta-derivative) at and after ``theta``."""
+        """Bound on ``|d^order q / dtheta^order|`` during the bump from ``theta`` [rad] on.
+
+        Parameters
+        ----------
+        key : ndarray of int
+            ``quantity * n + point``.
+        order : int
+            Derivative.
+        theta : ndarray
+            Normalised time ``wn t`` [rad] where the bound starts, like ``key``.
+
+        Returns
+        -------
+        ndarray
+            ``|F| r**order + |K| e^(-zeta theta)``, in the quantity's unit per
+            ``rad**order``.
+        """
         return self.famp[key] * self.r[key] ** order + self.kamp[key] * np.exp(
             -self.zeta[key] * theta)
 
@@ -696,12 +774,30 @@ class _Modal:
 def _grid_items(md: _Modal, idx: np.ndarray, m: int, nq: int) -> tuple[tuple, tuple]:
     """Brackets of roots of ``q'`` on the uniform grid of ``m`` intervals, for points ``idx``.
 
-    Returns ``(brackets, doubtful)``: ``brackets`` are ``(sign, key, k, qa, qb, da, db)``
-    for every interval ``k`` where ``q'`` (theta-derivative) goes from ``sign`` to
-    ``-sign`` or to zero (a local max of ``sign * q``); ``doubtful`` are ``(key, k)`` of
-    the intervals where ``q'`` has one sign at both ends but ``q`` moves against it. Grid
-    values are exact at both ends and, in between, use powers of ``e^(lam h)`` (error
-    about ``k eps`` at sample ``k``).
+    Values and theta-slopes of every quantity at ``tau = k / m`` are one matrix product
+    per point, of its coefficient rows with ``(1, cos phi, sin phi, Re E, Im E)``; ``E =
+    e^(lam theta)`` comes from the powers of ``e^(lam h)`` (error about ``k eps`` at
+    sample ``k``, which only moves the brackets), the ends are exact.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients of all points.
+    idx : ndarray of int
+        Points sharing the grid.
+    m : int
+        Grid intervals across the bump.
+    nq : int
+        Number of quantities.
+
+    Returns
+    -------
+    tuple
+        ``(brackets, doubtful)``: ``brackets`` are ``(sign, key, k, qa, qb, da, db)``
+        for every interval ``k`` where ``q'`` goes from ``sign`` to ``-sign`` or to zero
+        (a local max of ``sign * q`` inside), with the values and slopes at its ends;
+        ``doubtful`` are ``(key, k)`` of the intervals where ``q'`` has one sign at both
+        ends but ``q`` moves against it (so ``q'`` has at least two roots inside).
     """
     ng = idx.size
     c, s = _unit_circle(m)
@@ -746,9 +842,23 @@ def _grid_items(md: _Modal, idx: np.ndarray, m: int, nq: int) -> tuple[tuple, tu
 
 def _hermite_root(qa: np.ndarray, qb: np.ndarray, da: np.ndarray, db: np.ndarray,
                   h: np.ndarray) -> np.ndarray:
-    """Fraction ``x`` in ``[0, 1]`` of the interval where the cubic Hermite interpolant of
-    ``(q, q')`` at its ends is stationary, for ``q'`` changing sign (or vanishing at the
-    right end)."""
+    """Where the cubic Hermite interpolant of ``(q, q')`` on an interval is stationary.
+
+    Parameters
+    ----------
+    qa, qb : ndarray
+        Values at the interval's ends.
+    da, db : ndarray
+        Slopes at its ends, per unit of ``h``; ``da`` and ``db`` differ in sign (or
+        ``db`` is zero).
+    h : ndarray
+        Interval widths (``theta``, [rad]).
+
+    Returns
+    -------
+    ndarray
+        Fraction of the interval ``x`` in ``[0, 1]``.
+    """
     cc = 6.0 * (qb - qa) / h - 3.0 * (da + db)
     # p'(x) = da (1 - x) + db x + cc x (1 - x) = -cc x^2 + (db - da + cc) x + da
     a2, a1 = -cc, db - da + cc
@@ -764,7 +874,7 @@ def _hermite_root(qa: np.ndarray, qb: np.ndarray, da: np.ndarray, db: np.ndarray
 
 def _newton_taylor(md: _Modal, key: np.ndarray, sign: np.ndarray, t: np.ndarray,
                    lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Local maxima of ``sign * q`` (quantity and point ``key``) in ``[lo, hi]``, from ``t``.
+    """Local maxima of ``sign * q`` in ``[lo, hi]`` (times ``tau`` [-]), from ``t``.
 
     Each pass evaluates the closed form once (derivatives 0 to 6) and solves its
     sixth-order Taylor expansion about the current point for the stationary point
@@ -776,9 +886,25 @@ def _newton_taylor(md: _Modal, key: np.ndarray, sign: np.ndarray, t: np.ndarray,
     when the curvature there has the sign of a maximum of ``sign * q``, and when the
     point is in ``[lo, hi]`` (widened by ``1e-6`` of its width, for grid rounding); its
     value is the expansion's value there.
-    Returns ``(tau, value, done)``; an element that leaves ``[lo, hi]`` widened by its
-    width, or is not done after four passes, is not done. Elements are processed in
-    blocks of ``_ROOTS``.
+    An element that leaves ``[lo, hi]`` widened by its width, or is not done after four
+    passes, is not done. Elements are processed in blocks of ``_ROOTS``.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients.
+    key : ndarray of int
+        ``quantity * n + point`` of each element.
+    sign : ndarray
+        ``1`` for a local maximum of ``q``, ``-1`` for a local minimum.
+    t, lo, hi : ndarray
+        Starting times and brackets, ``tau`` [-].
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(tau, value, done)``: the stationary times [-], the values there (the
+        quantity's unit) and whether each element converged.
     """
     if t.size > _ROOTS:
         parts = [_newton_taylor(md, key[s_:s_ + _ROOTS], sign[s_:s_ + _ROOTS],
@@ -822,14 +948,28 @@ def _newton_taylor(md: _Modal, key: np.ndarray, sign: np.ndarray, t: np.ndarray,
 def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, ...]:
     """Largest and smallest ``q`` during the bump with their ``tau``, in modal form.
 
-    Returns ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``. Candidates are
+    Candidates are
     the bump's ends and the stationary points inside grid intervals where ``q'`` changes
     sign (see :func:`_grid_items`). Where a quantity has several such intervals of one
     kind (local maxima, or minima), an interval is dropped when a bound shows its
     stationary value cannot reach the best sample: with ``|q''| <= M`` on the interval,
     a stationary point ``u`` from its left end (``|q'(a)| <= M u``, ``|q'(b)| <= M (h - u)``)
     has ``q <= min(q(a) + M u**2 / 2, q(b) + M (h - u)**2 / 2)``. An interval where ``q'``
-    keeps its sign but ``q`` moves against it is resampled exactly on a finer grid.
+    keeps its sign but ``q`` moves against it is resampled exactly on a finer grid. Each
+    point's result depends on that point only.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients of the points.
+    quantities : sequence of str
+        The quantities of ``md``, in its order.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``: values in the
+        quantity's unit, times ``tau`` [-] (the earliest among equal values).
     """
     n, nq = md.n, len(quantities)
     m_all = _grid_size(md.point_r)
@@ -931,8 +1071,25 @@ def _bracketed_stationary(md: _Modal, key: np.ndarray, sign: np.ndarray, lo: np.
     """Best value of ``sign * q`` on ``[lo, hi]`` from a bracketed Newton solve of ``q' = 0``.
 
     The ends are evaluated exactly; where ``q'`` changes sign between them its root is
-    solved by bracketed Newton iterations, and the best of the ends and the root is
-    returned as ``(tau, value)`` (every candidate is a value of ``q`` on ``[lo, hi]``).
+    solved by bracketed Newton iterations (:func:`~suspension_ctrl.roots.bracketed_newton`),
+    and the best of the ends and the root is kept: every candidate is a value of ``q``
+    on ``[lo, hi]``.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients.
+    key : ndarray of int
+        ``quantity * n + point`` of each element.
+    sign : ndarray
+        ``1`` to keep the largest value, ``-1`` the smallest.
+    lo, hi : ndarray
+        Brackets, ``tau`` [-].
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(tau, value)``: times [-] and values (the quantity's unit).
     """
     qlo, glo = md.derivatives(lo, key, 1)
     qhi, ghi = md.derivatives(hi, key, 1)
@@ -960,11 +1117,24 @@ def _bracketed_stationary(md: _Modal, key: np.ndarray, sign: np.ndarray, lo: np.
 def _modal_residual(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, ...]:
     """Largest and smallest ``q`` after the bump with their ``tau``, for ``zeta < 1``.
 
-    Returns ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``. After the bump
-    ``q = R e^(-zeta theta) cos(wd theta - phi)``; its stationary points are where
-    ``wd theta - phi = chi + pi/2 + k pi`` (``chi = atan2(wd, zeta)``), with values
-    ``(-1)**(k+1) R wd e^(-zeta theta)``, so the candidates are the end value and the
-    first two stationary points. Undamped, the supremum and infimum ``+-R`` (times nan).
+    After the bump ``q = R e^(-zeta theta) cos(wd theta - phi)`` (``theta`` from the
+    bump's end); its stationary points are where ``wd theta - phi = chi + pi/2 + k pi``
+    (``chi = atan2(wd, zeta)``), with values ``(-1)**(k+1) R wd e^(-zeta theta)``, so
+    the candidates are the end value and the first two stationary points. Undamped, the
+    supremum and infimum ``+-R`` (times nan), as :func:`_residual`.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients of the points (their state at the bump's end).
+    quantities : sequence of str
+        The quantities of ``md``, in its order.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``: values in the
+        quantity's unit, times ``tau`` [-].
     """
     zeta, wd = md.point_zeta, md.point_wd
     z1, v1 = md.z1, md.v1
