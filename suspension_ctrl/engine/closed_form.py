@@ -535,13 +535,28 @@ _TAYLOR_REACH = 1e-2
 #: Samples of the sub-grid of an interval where ``q'`` has the same sign at both ends
 #: but ``q`` moves the other way (so ``q'`` has at least two roots inside).
 _SUB_SAMPLES = 16
-#: Largest number of grid values (points times samples) formed at once.
-_BLOCK = 1 << 16
+#: Largest number of grid values (points times samples) formed at once, and of roots
+#: refined at once: arrays of this size are recycled by the allocator between calls
+#: instead of being mapped afresh from the system.
+_BLOCK = 1 << 14
+_ROOTS = 1 << 13
 _TABLES: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def _unit_circle(m: int) -> tuple[np.ndarray, np.ndarray]:
-    """``cos(2 pi k / m)`` and ``sin(2 pi k / m)`` for ``k = 0..m``, cached per ``m``."""
+    """``cos(2 pi k / m)`` and ``sin(2 pi k / m)`` for ``k = 0..m``, cached per ``m``.
+
+    Parameters
+    ----------
+    m : int
+        Grid intervals across the bump.
+
+    Returns
+    -------
+    tuple of ndarray
+        Cosines and sines [-] of the bump's phase ``phi = 2 pi tau`` at ``tau = k / m``
+        (exact at ``k = 0`` and ``k = m``). Read-only by convention: shared by calls.
+    """
     table = _TABLES.get(m)
     if table is None:
         phase = TWO_PI * np.arange(m + 1) / m
@@ -552,24 +567,73 @@ def _unit_circle(m: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _uses_modal(r: np.ndarray, zeta: np.ndarray) -> np.ndarray:
-    """Points whose bump response is evaluated in modal form (underdamped or undamped,
-    away from resonance, where the forced and free parts do not cancel)."""
+    """Points whose bump response is evaluated in modal form.
+
+    Parameters
+    ----------
+    r, zeta : ndarray
+        Frequency ratio [-] and damping ratio [-], 1-D.
+
+    Returns
+    -------
+    ndarray of bool
+        ``0 <= zeta < 1`` and ``(1 - r**2)**2 + (2 zeta r)**2 >= 1e-4``: below critical
+        damping and away from resonance, where the forced and free parts do not cancel.
+    """
     return (zeta < 1.0) & ~(((1.0 - r**2) ** 2 + (2.0 * zeta * r) ** 2) < _NEAR_RESONANCE)
 
 
+def _exp_minus_one(zeta: np.ndarray, wd: np.ndarray,
+                   theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Real and imaginary parts of ``e^(lam theta) - 1``, ``lam = -zeta + i wd``.
+
+    Accurate for small ``theta`` too: ``cos x - 1 = -2 sin(x/2)**2`` and ``e^(-zeta
+    theta) - 1`` by ``expm1``.
+
+    Parameters
+    ----------
+    zeta, wd : ndarray
+        Damping ratio [-] and damped natural frequency over ``wn`` [-].
+    theta : ndarray
+        Normalised time ``wn t`` [rad].
+
+    Returns
+    -------
+    tuple of ndarray
+        ``Re(e^(lam theta)) - 1`` and ``Im(e^(lam theta))`` [-].
+    """
+    half = 0.5 * wd * theta
+    sh, ch = np.sin(half), np.cos(half)
+    cm1 = -2.0 * sh * sh
+    em1 = np.expm1(-zeta * theta)
+    return em1 * (1.0 + cm1) + cm1, (1.0 + em1) * (2.0 * sh * ch)
+
+
 class _Modal:
-    """Modal coefficients of each quantity during the bump, for 1-D ``r`` and ``zeta``.
+    """Modal coefficients of each quantity during the bump.
 
     With ``phi = 2 pi tau`` and ``theta = T tau`` (``T = 2 pi / r``), a quantity is
 
         q = c0 + Re(F e^(i phi)) + Re(K e^(lam theta)),   lam = -zeta + i wd,
 
     ``wd = sqrt(1 - zeta**2)``: ``F`` is the steady response to the bump, ``K`` the free
-    part that starts the motion from rest. A theta-derivative multiplies ``F`` by ``i r``
-    and ``K`` by ``lam`` (``|lam| = 1``), so the ``k``-th derivative is bounded by
-    ``|F| r**k + |K| e^(-zeta theta)``. Per-quantity arrays are flat over ``key =
-    quantity * n + point`` (``c0, fr, fi, kr, ki`` for ``c0``, ``F`` and ``K``); the
-    point's ``r``, ``zeta``, ``wd`` and ``T`` are repeated per key too.
+    part that starts the motion from rest, ``c0`` the constant ``1/2`` of the absolute
+    displacement (0 otherwise). A theta-derivative multiplies ``F`` by ``i r`` and ``K``
+    by ``lam`` (``|lam| = 1``), so the ``k``-th derivative is bounded by ``|F| r**k + |K|
+    e^(-zeta theta)``. Per-quantity arrays (``c0``, ``fr``, ``fi``, ``kr``, ``ki`` for
+    ``c0``, ``F`` and ``K``, ``famp = |F|``, ``kamp = |K|``) are flat over ``key =
+    quantity * n + point``, and so are the point's ``r``, ``zeta``, ``wd`` and
+    ``period = T``; ``point_*`` are per point. Units follow the quantities (see
+    :func:`normalised_peaks`), with derivatives per unit ``theta``.
+
+    Parameters
+    ----------
+    r : ndarray
+        Frequency ratios ``w / wn`` [-], 1-D, away from resonance.
+    zeta : ndarray
+        Damping ratios [-], ``0 <= zeta < 1``, like ``r``.
+    quantities : sequence of str
+        Names from :data:`QUANTITIES`.
     """
 
     def __init__(self, r: np.ndarray, zeta: np.ndarray, quantities: Sequence[str]) -> None:
@@ -609,12 +673,12 @@ class _Modal:
         dfr, dfi = -rk * self.fi, rk * self.fr
         dkr, dki = -zk * self.kr - wk * self.ki, wk * self.kr - zk * self.ki
         # grid rows: value and slope = row . (1, cos phi, sin phi, Re E, Im E)
-        rows = np.empty((2, nq, n, 5))
-        for i, arr in enumerate((self.c0, self.fr, -self.fi, self.kr, -self.ki)):
-            rows[0, ..., i] = arr.reshape(nq, n)
-        for i, arr in enumerate((np.zeros(nq * n), dfr, -dfi, dkr, -dki)):
-            rows[1, ..., i] = arr.reshape(nq, n)
-        self.rows = np.ascontiguousarray(rows.transpose(0, 2, 1, 3))  # (2, n, nq, 5)
+        zero = np.zeros(nq * n)
+        cols = (self.c0, self.fr, -self.fi, self.kr, -self.ki, zero, dfr, -dfi, dkr, -dki)
+        rows = np.empty((n, 2, nq, 5))
+        for i, a in enumerate(cols):
+            rows[:, i // 5, :, i % 5] = a.reshape(nq, n).T
+        self.rows = rows.reshape(n, 2 * nq, 5)
         # exact start slopes (every quantity is 0 at tau = 0)
         self.start_slope = np.zeros((nq, n))
         for jq, name in enumerate(quantities):
@@ -622,39 +686,60 @@ class _Modal:
                 self.start_slope[jq] = zeta * r * r
             elif name == "relative_velocity":
                 self.start_slope[jq] = -0.5 * r * r
-        # exact values and slopes at the bump's end (phi = 2 pi)
-        decay = np.exp(-zeta * period)
-        ec = decay * np.cos(wd * period)
-        es = decay * np.sin(wd * period)
-        ek, sk = np.tile(ec, nq), np.tile(es, nq)
-        self.end = (self.c0 + self.fr + self.kr * ek - self.ki * sk).reshape(nq, n)
-        self.end_slope = (dfr + dkr * ek - dki * sk).reshape(nq, n)
-        fre, fim = kzr * ec - kzi * es, kzr * es + kzi * ec
-        self.z1 = pr + fre
-        self.v1 = -r * pi - zeta * fre - wd * fim
+        # values and slopes at the bump's end (phi = 2 pi): q(1) = Re(K (E - 1)) and
+        # q'(1) = q'(0) + Re(K lam (E - 1)) with E = e^(lam T), free of cancellation
+        er, ei = _exp_minus_one(zeta, wd, period)
+        ek, sk = np.tile(er, nq), np.tile(ei, nq)
+        self.end = (self.kr * ek - self.ki * sk).reshape(nq, n)
+        self.end_slope = (self.start_slope.reshape(-1) + dkr * ek - dki * sk).reshape(nq, n)
+        self.z1 = kzr * er - kzi * ei
+        self.v1 = -zeta * self.z1 - wd * (kzr * ei + kzi * er)
         self.point_zeta, self.point_wd, self.point_r = zeta, wd, r
+        self.point_period = period
+        # grid values and slopes at both ends, (point, 2 quantity)
+        self.start = np.concatenate([np.zeros((n, nq)), self.start_slope.T], axis=1)
+        self.stop = np.concatenate([self.end.T, self.end_slope.T], axis=1)
 
     def derivatives(self, tau: np.ndarray, key: np.ndarray, order: int) -> list[np.ndarray]:
         """Theta-derivatives ``0..order`` of the quantity and point ``key`` at ``tau``.
 
-        One evaluation of the closed form (two phasors); the derivatives follow from
-        ``F'' = -r**2 F`` and ``K'' = -K - 2 zeta K'`` (the equation of motion).
+        One evaluation of the closed form (two phasors). The value is taken relative to
+        its exact value 0 at ``tau = 0`` (``q = Re(F (e^(i phi) - 1)) + Re(K (E - 1))``,
+        ``E = e^(lam theta)``), which keeps it accurate where the forced and free parts
+        nearly cancel (short bumps); the derivatives follow from ``F' = i r F``, ``K' =
+        lam K``, ``F'' = -r**2 F`` and ``K'' = -K - 2 zeta K'`` (the equation of motion).
+
+        Parameters
+        ----------
+        tau : ndarray
+            Times over the bump's duration [-], in ``[0, 1]``.
+        key : ndarray of int
+            ``quantity * n + point``, like ``tau``.
+        order : int
+            Highest derivative.
+
+        Returns
+        -------
+        list of ndarray
+            ``q, dq/dtheta, ..., d^order q / dtheta^order`` in the quantity's unit per
+            ``rad**k``.
         """
-        r, zeta, wd = self.r[key], self.zeta[key], self.wd[key]
-        theta = self.period[key] * tau
-        phi = TWO_PI * tau
-        c, s = np.cos(phi), np.sin(phi)
-        decay = np.exp(-zeta * theta)
-        ec, es = decay * np.cos(wd * theta), decay * np.sin(wd * theta)
-        fr, fi = self.fr[key], self.fi[key]
-        kr, ki = self.kr[key], self.ki[key]
-        f0 = fr * c - fi * s
-        g0 = kr * ec - ki * es
-        out = [self.c0[key] + f0 + g0]
+        take = np.take
+        r, zeta, wd = take(self.r, key), take(self.zeta, key), take(self.wd, key)
+        fr, fi = take(self.fr, key), take(self.fi, key)
+        kr, ki = take(self.kr, key), take(self.ki, key)
+        theta = take(self.period, key) * tau
+        sh, ch = np.sin(np.pi * tau), np.cos(np.pi * tau)
+        cm1 = -2.0 * sh * sh  # cos(phi) - 1
+        sn = 2.0 * sh * ch  # sin(phi)
+        er, ei = _exp_minus_one(zeta, wd, theta)  # E - 1
+        out = [fr * cm1 - fi * sn + kr * er - ki * ei]
         if order == 0:
             return out
-        f1 = -r * (fr * s + fi * c)
-        g1 = -zeta * g0 - wd * (kr * es + ki * ec)
+        cs, ec = 1.0 + cm1, 1.0 + er
+        f0, f1 = fr * cs - fi * sn, -r * (fr * sn + fi * cs)
+        g0 = kr * ec - ki * ei
+        g1 = -zeta * g0 - wd * (kr * ei + ki * ec)
         out.append(f1 + g1)
         r2 = r * r
         two_zeta = 2.0 * zeta
@@ -665,7 +750,23 @@ class _Modal:
         return out
 
     def bound(self, key: np.ndarray, order: int, theta: np.ndarray) -> np.ndarray:
-        """Bound on ``|q^(order)|`` (theta-derivative) at and after ``theta``."""
+        """Bound on ``|d^order q / dtheta^order|`` during the bump from ``theta`` [rad] on.
+
+        Parameters
+        ----------
+        key : ndarray of int
+            ``quantity * n + point``.
+        order : int
+            Derivative.
+        theta : ndarray
+            Normalised time ``wn t`` [rad] where the bound starts, like ``key``.
+
+        Returns
+        -------
+        ndarray
+            ``|F| r**order + |K| e^(-zeta theta)``, in the quantity's unit per
+            ``rad**order``.
+        """
         return self.famp[key] * self.r[key] ** order + self.kamp[key] * np.exp(
             -self.zeta[key] * theta)
 
@@ -673,17 +774,34 @@ class _Modal:
 def _grid_items(md: _Modal, idx: np.ndarray, m: int, nq: int) -> tuple[tuple, tuple]:
     """Brackets of roots of ``q'`` on the uniform grid of ``m`` intervals, for points ``idx``.
 
-    Returns ``(brackets, doubtful)``: ``brackets`` are ``(sign, key, k, qa, qb, da, db)``
-    for every interval ``k`` where ``q'`` (theta-derivative) goes from ``sign`` to
-    ``-sign`` or to zero (a local max of ``sign * q``); ``doubtful`` are ``(key, k)`` of
-    the intervals where ``q'`` has one sign at both ends but ``q`` moves against it. Grid
-    values are exact at both ends and, in between, use powers of ``e^(lam h)`` (error
-    about ``k eps`` at sample ``k``).
+    Values and theta-slopes of every quantity at ``tau = k / m`` are one matrix product
+    per point, of its coefficient rows with ``(1, cos phi, sin phi, Re E, Im E)``; ``E =
+    e^(lam theta)`` comes from the powers of ``e^(lam h)`` (error about ``k eps`` at
+    sample ``k``, which only moves the brackets), the ends are exact.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients of all points.
+    idx : ndarray of int
+        Points sharing the grid.
+    m : int
+        Grid intervals across the bump.
+    nq : int
+        Number of quantities.
+
+    Returns
+    -------
+    tuple
+        ``(brackets, doubtful)``: ``brackets`` are ``(sign, key, k, qa, qb, da, db)``
+        for every interval ``k`` where ``q'`` goes from ``sign`` to ``-sign`` or to zero
+        (a local max of ``sign * q`` inside), with the values and slopes at its ends;
+        ``doubtful`` are ``(key, k)`` of the intervals where ``q'`` has one sign at both
+        ends but ``q`` moves against it (so ``q'`` has at least two roots inside).
     """
     ng = idx.size
     c, s = _unit_circle(m)
-    period = TWO_PI / md.point_r[idx]
-    h = period / m
+    h = md.point_period[idx] / m
     zeta, wd = md.point_zeta[idx], md.point_wd[idx]
     step = np.exp(-zeta * h) * (np.cos(wd * h) + 1j * np.sin(wd * h))
     powers = np.empty((ng, m + 1), complex)
@@ -696,33 +814,51 @@ def _grid_items(md: _Modal, idx: np.ndarray, m: int, nq: int) -> tuple[tuple, tu
     basis[:, 2] = s
     basis[:, 3] = powers.real
     basis[:, 4] = powers.imag
+    grid = np.matmul(md.rows[idx], basis)  # (ng, 2 nq, m + 1): values, then slopes
+    grid[..., 0] = md.start[idx]
+    grid[..., m] = md.stop[idx]
+    values, slopes = grid[:, :nq], grid[:, nq:]
+    sign = (slopes > 0.0).view(np.int8) - (slopes < 0.0).view(np.int8)
+    sa, sb = sign[..., :-1], sign[..., 1:]
+    rise = values[..., 1:] - values[..., :-1]
+    moves = (rise > 0.0).view(np.int8) - (rise < 0.0).view(np.int8)
+    stride = 2 * nq * (m + 1)
+    flat = np.flatnonzero((sa != sb) & (sa != 0))
+    row, rest = np.divmod(flat, nq * m)
+    jq, k = np.divmod(rest, m)
+    at = row * stride + jq * (m + 1) + k
+    g = grid.reshape(-1)
+    off = nq * (m + 1)
     n = md.n
-    values = np.matmul(md.rows[0, idx], basis)  # (ng, nq, m + 1)
-    slopes = np.matmul(md.rows[1, idx], basis)
-    values[..., 0] = 0.0
-    slopes[..., 0] = md.start_slope[:, idx].T
-    values[..., m] = md.end[:, idx].T
-    slopes[..., m] = md.end_slope[:, idx].T
-    v, d = values.reshape(-1), slopes.reshape(-1)
-    sign = np.sign(d)
-    sa, sb = sign[:-1], sign[1:]
-    flat = np.flatnonzero((sa != sb) & (sa != 0.0))
-    flat = flat[flat % (m + 1) != m]
-    row, rest = np.divmod(flat, nq * (m + 1))
-    jq, k = np.divmod(rest, m + 1)
-    brackets = (sa[flat], jq * n + idx[row], k, v[flat], v[flat + 1], d[flat], d[flat + 1])
-    flat = np.flatnonzero((sa + sb) * (v[1:] - v[:-1]) < 0.0)
-    flat = flat[flat % (m + 1) != m]
-    row, rest = np.divmod(flat, nq * (m + 1))
-    jq, k = np.divmod(rest, m + 1)
+    take = np.take
+    da = take(g, at + off)
+    brackets = (np.sign(da), jq * n + take(idx, row), k, take(g, at), take(g, at + 1), da,
+                take(g, at + off + 1))
+    flat = np.flatnonzero((sa + sb) * moves < 0)
+    row, rest = np.divmod(flat, nq * m)
+    jq, k = np.divmod(rest, m)
     return brackets, (jq * n + idx[row], k)
 
 
 def _hermite_root(qa: np.ndarray, qb: np.ndarray, da: np.ndarray, db: np.ndarray,
                   h: np.ndarray) -> np.ndarray:
-    """Fraction ``x`` in ``[0, 1]`` of the interval where the cubic Hermite interpolant of
-    ``(q, q')`` at its ends is stationary, for ``q'`` changing sign (or vanishing at the
-    right end)."""
+    """Where the cubic Hermite interpolant of ``(q, q')`` on an interval is stationary.
+
+    Parameters
+    ----------
+    qa, qb : ndarray
+        Values at the interval's ends.
+    da, db : ndarray
+        Slopes at its ends, per unit of ``h``; ``da`` and ``db`` differ in sign (or
+        ``db`` is zero).
+    h : ndarray
+        Interval widths (``theta``, [rad]).
+
+    Returns
+    -------
+    ndarray
+        Fraction of the interval ``x`` in ``[0, 1]``.
+    """
     cc = 6.0 * (qb - qa) / h - 3.0 * (da + db)
     # p'(x) = da (1 - x) + db x + cc x (1 - x) = -cc x^2 + (db - da + cc) x + da
     a2, a1 = -cc, db - da + cc
@@ -736,22 +872,52 @@ def _hermite_root(qa: np.ndarray, qb: np.ndarray, da: np.ndarray, db: np.ndarray
     return np.clip(np.nan_to_num(x, nan=0.5), 0.0, 1.0)
 
 
-def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
-                   hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stationary points of the quantity and point ``key`` from the starting times ``t``.
+def _newton_taylor(md: _Modal, key: np.ndarray, sign: np.ndarray, t: np.ndarray,
+                   lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Local maxima of ``sign * q`` in ``[lo, hi]`` (times ``tau`` [-]), from ``t``.
 
     Each pass evaluates the closed form once (derivatives 0 to 6) and solves its
-    sixth-order Taylor expansion about ``t`` for the stationary point (Halley's step,
-    then two Newton steps on the polynomial). An element is done when the correction
-    ``delta`` (theta) has ``|delta| max(r, 1) <= 0.01``, where the expansion's remainder
-    is below ``1e-17`` of the modal amplitude ``|F| + |K|``; its value is then the
-    expansion's value at the stationary point. Returns ``(tau, value, done)``; elements
-    not done after four passes, or whose iterate left ``[lo, hi]``, are not done.
+    sixth-order Taylor expansion about the current point for the stationary point
+    (Halley's step, then a Newton step on the polynomial). An element is done when the
+    correction ``delta`` (theta) has ``|delta| max(r, 1) <= 0.01``, where the
+    expansion's remainder is below ``1e-17`` of the modal amplitude ``|F| + |K|``, when
+    the Newton step is below ``1e-4`` of that bound on ``delta`` (what remains, about
+    the step squared times ``|q'''/q''|``, moves the value by far less than rounding),
+    when the curvature there has the sign of a maximum of ``sign * q``, and when the
+    point is in ``[lo, hi]`` (widened by ``1e-6`` of its width, for grid rounding); its
+    value is the expansion's value there.
+    An element that leaves ``[lo, hi]`` widened by its width, or is not done after four
+    passes, is not done. Elements are processed in blocks of ``_ROOTS``.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients.
+    key : ndarray of int
+        ``quantity * n + point`` of each element.
+    sign : ndarray
+        ``1`` for a local maximum of ``q``, ``-1`` for a local minimum.
+    t, lo, hi : ndarray
+        Starting times and brackets, ``tau`` [-].
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(tau, value, done)``: the stationary times [-], the values there (the
+        quantity's unit) and whether each element converged.
     """
+    if t.size > _ROOTS:
+        parts = [_newton_taylor(md, key[s_:s_ + _ROOTS], sign[s_:s_ + _ROOTS],
+                                t[s_:s_ + _ROOTS], lo[s_:s_ + _ROOTS], hi[s_:s_ + _ROOTS])
+                 for s_ in range(0, t.size, _ROOTS)]
+        return tuple(np.concatenate(x) for x in zip(*parts, strict=True))
     tau = t.copy()
     value = np.zeros(t.size)
     done = np.zeros(t.size, bool)
     reach = _TAYLOR_REACH / np.maximum(md.r[key], 1.0)
+    width = hi - lo
+    near_lo, near_hi = lo - 1e-6 * width, hi + 1e-6 * width
+    far_lo, far_hi = lo - width, hi + width
     active = np.arange(t.size)
     for _ in range(4):
         ka = key[active]
@@ -759,20 +925,21 @@ def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
         c3, c4, c5, c6 = d3 / 2.0, d4 / 6.0, d5 / 24.0, d6 / 120.0
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             dl = -d1 / (d2 - d1 * c3 / d2)
-            for _ in range(2):
-                g = d1 + dl * (d2 + dl * (c3 + dl * (c4 + dl * (c5 + dl * c6))))
-                dg = d2 + dl * (2.0 * c3 + dl * (3.0 * c4 + dl * (4.0 * c5 + dl * 5.0 * c6)))
-                dl = dl - g / dg
+            g = d1 + dl * (d2 + dl * (c3 + dl * (c4 + dl * (c5 + dl * c6))))
+            dg = d2 + dl * (2.0 * c3 + dl * (3.0 * c4 + dl * (4.0 * c5 + dl * 5.0 * c6)))
+            last = g / dg
+            dl = dl - last
             val = d0 + dl * (d1 + dl * (d2 / 2.0 + dl * (c3 / 3.0 + dl * (
                 c4 / 4.0 + dl * (c5 / 5.0 + dl * c6 / 6.0)))))
         new = tau[active] + dl / md.period[ka]
-        finite = np.isfinite(new)
-        inside = finite & (new >= lo[active]) & (new <= hi[active])
-        ok = inside & (np.abs(dl) <= reach[active])
-        tau[active] = np.where(finite, new, tau[active])
+        ra = reach[active]
+        ok = ((np.abs(dl) <= ra) & (np.abs(last) <= 1e-4 * ra) & (sign[active] * dg <= 0.0)
+              & (new >= near_lo[active]) & (new <= near_hi[active]))
+        going = np.isfinite(new) & (new >= far_lo[active]) & (new <= far_hi[active])
+        tau[active] = np.where(going, new, tau[active])
         value[active] = val
         done[active] = ok
-        active = active[~ok & inside]
+        active = active[~ok & going]
         if active.size == 0:
             break
     return tau, value, done
@@ -781,14 +948,28 @@ def _newton_taylor(md: _Modal, key: np.ndarray, t: np.ndarray, lo: np.ndarray,
 def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, ...]:
     """Largest and smallest ``q`` during the bump with their ``tau``, in modal form.
 
-    Returns ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``. Candidates are
+    Candidates are
     the bump's ends and the stationary points inside grid intervals where ``q'`` changes
     sign (see :func:`_grid_items`). Where a quantity has several such intervals of one
     kind (local maxima, or minima), an interval is dropped when a bound shows its
     stationary value cannot reach the best sample: with ``|q''| <= M`` on the interval,
     a stationary point ``u`` from its left end (``|q'(a)| <= M u``, ``|q'(b)| <= M (h - u)``)
     has ``q <= min(q(a) + M u**2 / 2, q(b) + M (h - u)**2 / 2)``. An interval where ``q'``
-    keeps its sign but ``q`` moves against it is resampled exactly on a finer grid.
+    keeps its sign but ``q`` moves against it is resampled exactly on a finer grid. Each
+    point's result depends on that point only.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients of the points.
+    quantities : sequence of str
+        The quantities of ``md``, in its order.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``: values in the
+        quantity's unit, times ``tau`` [-] (the earliest among equal values).
     """
     n, nq = md.n, len(quantities)
     m_all = _grid_size(md.point_r)
@@ -850,15 +1031,16 @@ def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, .
         keep[s_] = top + 2.0 * err >= best[ks]
         sel = np.flatnonzero(keep)
         sign, key, a, w, qa, qb, da, db, h = (
-            x[sel] for x in (sign, key, a, w, qa, qb, da, db, h))
+            np.take(x, sel) for x in (sign, key, a, w, qa, qb, da, db, h))
     x = _hermite_root(qa, qb, da, db, h)
-    tau, value, done = _newton_taylor(md, key, a + x * w, a - w, a + 2.0 * w)
+    tau, value, done = _newton_taylor(md, key, sign, a + x * w, a, a + w)
     # a stationary point outside the bump is not a candidate (the ends are)
-    inside = (tau >= 0.0) & (tau <= 1.0)
-    redo = np.flatnonzero(~done & inside)
+    inside = done & (tau >= 0.0) & (tau <= 1.0)
+    redo = np.flatnonzero(~done)
     if redo.size:
-        tau[redo], value[redo], inside[redo] = _bracketed_stationary(
-            md, key[redo], a[redo], a[redo] + w[redo])
+        tau[redo], value[redo] = _bracketed_stationary(md, key[redo], sign[redo], a[redo],
+                                                       a[redo] + w[redo])
+        inside[redo] = True
     sel = np.flatnonzero(inside)
     cand = [(key[sel], tau[sel], value[sel], sign[sel])]
     for ek, et, ev in extra:
@@ -884,40 +1066,75 @@ def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, .
     return tuple(out)
 
 
-def _bracketed_stationary(md: _Modal, key: np.ndarray, lo: np.ndarray,
-                          hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stationary points in ``[lo, hi]`` by bracketed Newton on exact values.
+def _bracketed_stationary(md: _Modal, key: np.ndarray, sign: np.ndarray, lo: np.ndarray,
+                          hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Best value of ``sign * q`` on ``[lo, hi]`` from a bracketed Newton solve of ``q' = 0``.
 
-    Returns ``(tau, value, found)``; ``found`` is false where ``q'`` does not change sign
-    between the (exactly evaluated) ends.
+    The ends are evaluated exactly; where ``q'`` changes sign between them its root is
+    solved by bracketed Newton iterations (:func:`~suspension_ctrl.roots.bracketed_newton`),
+    and the best of the ends and the root is kept: every candidate is a value of ``q``
+    on ``[lo, hi]``.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients.
+    key : ndarray of int
+        ``quantity * n + point`` of each element.
+    sign : ndarray
+        ``1`` to keep the largest value, ``-1`` the smallest.
+    lo, hi : ndarray
+        Brackets, ``tau`` [-].
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(tau, value)``: times [-] and values (the quantity's unit).
     """
-    glo = md.derivatives(lo, key, 1)[1]
-    ghi = md.derivatives(hi, key, 1)[1]
-    found = (glo * ghi <= 0.0) & ~((glo == 0.0) & (ghi == 0.0))
-    tau = lo.copy()
-    f = np.flatnonzero(found)
+    qlo, glo = md.derivatives(lo, key, 1)
+    qhi, ghi = md.derivatives(hi, key, 1)
+    up = sign * qhi > sign * qlo
+    tau = np.where(up, hi, lo)
+    value = np.where(up, qhi, qlo)
+    f = np.flatnonzero((glo * ghi <= 0.0) & ~((glo == 0.0) & (ghi == 0.0)))
     if f.size:
         kf = key[f]
+        period = md.period[kf]
 
         def slope(a: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             d = md.derivatives(t, kf[a], 2)
-            return d[1], d[2]
+            return d[1], d[2] * period[a]  # q'' per unit tau
 
         t, _, _, _ = bracketed_newton(slope, lo[f], hi[f], glo[f], ghi[f], step_tol=1e-12,
                                       width_tol=1e-15, max_iter=60)
-        tau[f] = t
-    value = md.derivatives(tau, key, 0)[0]
-    return tau, value, found
+        q = md.derivatives(t, kf, 0)[0]
+        better = sign[f] * q > sign[f] * value[f]
+        tau[f] = np.where(better, t, tau[f])
+        value[f] = np.where(better, q, value[f])
+    return tau, value
 
 
 def _modal_residual(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, ...]:
     """Largest and smallest ``q`` after the bump with their ``tau``, for ``zeta < 1``.
 
-    Returns ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``. After the bump
-    ``q = R e^(-zeta theta) cos(wd theta - phi)``; its stationary points are where
-    ``wd theta - phi = chi + pi/2 + k pi`` (``chi = atan2(wd, zeta)``), with values
-    ``(-1)**(k+1) R wd e^(-zeta theta)``, so the candidates are the end value and the
-    first two stationary points. Undamped, the supremum and infimum ``+-R`` (times nan).
+    After the bump ``q = R e^(-zeta theta) cos(wd theta - phi)`` (``theta`` from the
+    bump's end); its stationary points are where ``wd theta - phi = chi + pi/2 + k pi``
+    (``chi = atan2(wd, zeta)``), with values ``(-1)**(k+1) R wd e^(-zeta theta)``, so
+    the candidates are the end value and the first two stationary points. Undamped, the
+    supremum and infimum ``+-R`` (times nan), as :func:`_residual`.
+
+    Parameters
+    ----------
+    md : _Modal
+        Coefficients of the points (their state at the bump's end).
+    quantities : sequence of str
+        The quantities of ``md``, in its order.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(max, max_tau, min, min_tau)``, each ``(quantity, point)``: values in the
+        quantity's unit, times ``tau`` [-].
     """
     zeta, wd = md.point_zeta, md.point_wd
     z1, v1 = md.z1, md.v1
@@ -929,21 +1146,20 @@ def _modal_residual(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, 
         dq0[i] = alpha * v1 + beta * (-z1 - 2.0 * zeta * v1)
     bb = dq0 + zeta * q0
     u = (np.arctan2(bb, q0 * wd) + np.arctan2(wd, zeta) + 0.5 * np.pi) / np.pi
-    fu = np.floor(u)
-    th1 = np.pi * (u - fu) / wd
-    amp = np.hypot(q0 * wd, bb)
-    v_1 = np.where(np.mod(fu, 2.0) == 1.0, 1.0, -1.0) * amp * np.exp(-zeta * th1)
-    th2 = th1 + np.pi / wd
-    v_2 = -v_1 * np.exp(-zeta * np.pi / wd)
+    fu = np.floor(u)  # -1, 0, 1 or 2; odd: the first stationary point is a maximum
+    half = np.pi / wd
+    th1 = (u - fu) * half
+    v_1 = np.where(np.abs(fu) == 1.0, 1.0, -1.0) * np.hypot(q0 * wd, bb) * np.exp(-zeta * th1)
+    v_2 = -v_1 * np.exp(-zeta * half)
+    th2 = th1 + half
+    # the two stationary values have opposite signs: the positive one may be the max
+    first = v_1 > 0.0
+    high, t_high = np.where(first, v_1, v_2), np.where(first, th1, th2)
+    low, t_low = np.where(first, v_2, v_1), np.where(first, th2, th1)
+    up, down = high > q0, low < q0
     to_tau = md.point_r / TWO_PI
-    out = []
-    for sg in (1.0, -1.0):
-        best, when = sg * q0, np.zeros_like(q0)
-        for val, th in ((sg * v_1, th1), (sg * v_2, th2)):
-            up = val > best
-            best = np.where(up, val, best)
-            when = np.where(up, th, when)
-        out += [sg * best, 1.0 + when * to_tau]
+    out = [np.where(up, high, q0), 1.0 + np.where(up, t_high, 0.0) * to_tau,
+           np.where(down, low, q0), 1.0 + np.where(down, t_low, 0.0) * to_tau]
     und = zeta == 0.0
     if und.any():
         radius = np.hypot(q0, dq0)
