@@ -291,6 +291,10 @@ def test_quantity_subset_does_not_change_results():
                 name, field)
 
 
+def test_no_quantities_gives_no_extremes():
+    assert normalised_peaks([0.5, 2.0], 0.3, ()) == {}
+
+
 # --------------------------------------------------------------------------------------
 # Import cost
 # --------------------------------------------------------------------------------------

@@ -1212,6 +1212,8 @@ def normalised_peaks(
                 f"`quantities`: unknown quantity {q!r}; choose from {', '.join(QUANTITIES)}"
             )
     r, z = _check_ratio_zeta(ratio, zeta)
+    if not quantities:
+        return {}
     shape = r.shape
     rf, zf = r.ravel().astype(float), z.ravel().astype(float)
     nq = len(quantities)
