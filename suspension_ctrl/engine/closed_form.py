@@ -174,7 +174,7 @@ def free_eval(theta: np.ndarray, q0: np.ndarray, v0: np.ndarray, zeta: np.ndarra
     return out.reshape((4, *shape))
 
 
-#: Supported ranges: below ``RATIO_MIN`` the bracketing grid (12 samples per natural
+#: Supported ranges: below ``RATIO_MIN`` the bracketing grid (8 samples per natural
 #: period across ``1/r`` periods) grows without bound; beyond the upper limits the
 #: closed forms overflow.
 RATIO_MIN, RATIO_MAX, ZETA_MAX = 1e-4, 1e6, 1e3
@@ -235,7 +235,7 @@ def normalised_response(ratio: float, zeta: float, tau: np.ndarray) -> dict[str,
 
 
 def _grid_size(r: np.ndarray) -> np.ndarray:
-    """Grid intervals across the bump: at least 12 per period of either oscillation.
+    """Grid intervals across the bump: at least 8 per period of either oscillation.
 
     The number of natural periods in the bump, ``1/r``, is rounded up to 1, 2, 3, 4, 6,
     8, 12, ... so that points share grids (one kernel call per grid).
@@ -948,15 +948,15 @@ def _newton_taylor(md: _Modal, key: np.ndarray, sign: np.ndarray, t: np.ndarray,
 def _modal_primary(md: _Modal, quantities: Sequence[str]) -> tuple[np.ndarray, ...]:
     """Largest and smallest ``q`` during the bump with their ``tau``, in modal form.
 
-    Candidates are
-    the bump's ends and the stationary points inside grid intervals where ``q'`` changes
-    sign (see :func:`_grid_items`). Where a quantity has several such intervals of one
-    kind (local maxima, or minima), an interval is dropped when a bound shows its
-    stationary value cannot reach the best sample: with ``|q''| <= M`` on the interval,
-    a stationary point ``u`` from its left end (``|q'(a)| <= M u``, ``|q'(b)| <= M (h - u)``)
-    has ``q <= min(q(a) + M u**2 / 2, q(b) + M (h - u)**2 / 2)``. An interval where ``q'``
-    keeps its sign but ``q`` moves against it is resampled exactly on a finer grid. Each
-    point's result depends on that point only.
+    Candidates are the bump's ends and the stationary points inside grid intervals where
+    ``q'`` changes sign (see :func:`_grid_items`), refined by :func:`_newton_taylor`
+    (by :func:`_bracketed_stationary` where it does not converge). Where a quantity has
+    several such intervals of one kind (local maxima, or minima), an interval is dropped
+    when a bound shows its stationary value cannot reach the best sample: with ``|q''|
+    <= M`` on the interval, a stationary point ``u`` from its left end (``|q'(a)| <= M
+    u``, ``|q'(b)| <= M (h - u)``) has ``q <= min(q(a) + M u**2 / 2, q(b) + M (h -
+    u)**2 / 2)``. An interval where ``q'`` keeps its sign but ``q`` moves against it is
+    resampled exactly on a finer grid. Each point's result depends on that point only.
 
     Parameters
     ----------
