@@ -14,15 +14,22 @@ the bump each output is, exactly,
 with the eigenvalues ``lambda_k`` of ``A`` (modal superposition: particular solution
 plus the free response that brings the state to rest at ``theta = 0``), and after the
 bump ``q = Re(sum_k N_k exp(lambda_k (theta - theta_p)))``. Peaks are found from these
-sums: every root of ``q'`` is bracketed on a grid finer than the fastest of the input
-and the modes and solved by Newton's method with the exact ``q''``. Transients below
-``1e-17`` of an output's scale are dropped: during the bump the steady sinusoid's
-extremes are then known, and after it the last decaying mode's (see
+sums: every root of ``q'`` that could be an extremum is bracketed on a grid finer than
+the fastest of the input and the modes and solved by Halley's method with the exact
+``q''`` and ``q'''``. Brackets that cannot hold the largest (or smallest) value are
+dropped first: on an interval of width ``h`` where ``|q''| <= M`` (bounded from the
+modal magnitudes), ``q`` lies below the two parabolas through its ends with the end
+slopes and curvature ``M``, so the interval's maximum is bounded by their crossing.
+Transients below ``1e-17`` of an output's scale are dropped: during the bump the steady
+sinusoid's extremes are then known, and after it the last decaying mode's (see
 :func:`outputs_extremes`). Models whose ``A`` is defective (an SDOF at exactly critical
 damping, say) are evaluated from the matrix exponential of the system augmented with
 the input's generator instead.
 
-All functions are vectorised over a leading axis of parameter points.
+All functions are vectorised over a leading axis of parameter points. Each point's
+result depends on that point alone: points sharing their matrices share the
+eigen-decomposition, and the arithmetic of one point is the same whatever the other
+points of the call.
 """
 
 from __future__ import annotations
@@ -31,20 +38,28 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.engine.extremes import Extremes
 from suspension_ctrl.errors import ParameterError, SimulationError
-from suspension_ctrl.roots import bracketed_newton
 
 _SAMPLES_PER_PERIOD = 8
 _EIG_CONDITION_LIMIT = 1e8
 #: Largest number of grid samples for one point; beyond it the search stops with a
 #: SimulationError (the model is too lightly damped for an exact search).
 _SAMPLE_BUDGET = 2_000_000
-#: Grid samples evaluated at once (bounds the work arrays to about 100 MB).
-_CHUNK_SAMPLES = 1_000_000
+#: Grid samples evaluated at once (bounds the work arrays to a few tens of MB).
+_CHUNK_SAMPLES = 200000
+#: Transients below this fraction of an output's scale are dropped (below rounding).
+_NEGLIGIBLE = 1e-17
+#: Rounding allowance of the modal sums (values, bounds, slopes taken as zero), relative
+#: to the sum of the terms' magnitudes.
+_MARGIN = 1e-12
+_MAX_ITER = 12
+#: Order of the Taylor polynomials that refine the roots of q'.
+_TAYLOR = 8
+#: Sub-intervals for an interval whose slope may change sign twice between its samples.
+_SUBDIVISIONS = 16
 
 
 @dataclass(frozen=True)
@@ -94,10 +109,76 @@ def _inputs(m: int, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return u0, u1
 
 
+def _mv(mat: np.ndarray, vec: np.ndarray) -> np.ndarray:
+    """Stacked matrix-vector products ``mat @ vec`` (``(..., i, j)`` by ``(..., j)``).
+
+    Summed along the last axis, so that every product is rounded the same way whatever
+    the number of stacked points.
+    """
+    return (mat * vec[..., None, :]).sum(axis=-1)
+
+
+def _mm(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Stacked matrix products ``x @ y`` (``(..., i, j)`` by ``(..., j, k)``), summed in order."""
+    out = x[..., :, 0, None] * y[..., None, 0, :]
+    for j in range(1, x.shape[-1]):
+        out = out + x[..., :, j, None] * y[..., None, j, :]
+    return out
+
+
+def _unique_models(*mats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the distinct models among ``P`` stacked ones, and each point's model.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``first`` (one point of each distinct model) and ``inverse`` (shape ``(P,)``,
+        each point's model, numbered as ``first``).
+    """
+    p = mats[0].shape[0]
+    flat = np.concatenate([np.asarray(x, float).reshape(p, -1) for x in mats], axis=1)
+    if p == 1 or np.all(flat == flat[:1]):
+        return np.zeros(1, int), np.zeros(p, int)
+    weights = np.random.default_rng(0).uniform(1.0, 2.0, flat.shape[1])
+    key = (np.nan_to_num(flat) * weights).sum(axis=1)
+    _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+    if np.array_equal(flat[first[inverse]], flat, equal_nan=True):
+        return first, inverse
+    _, first, inverse = np.unique(flat, axis=0, return_index=True, return_inverse=True)
+    return first, inverse.ravel()
+
+
+def _check_resonance(a: np.ndarray, lam: np.ndarray, cond_vec: np.ndarray,
+                     r: np.ndarray) -> None:
+    """Raise if ``i r I - A`` is singular to working precision (condition above 1/eps).
+
+    ``cond(i r I - A)`` lies between ``max/min |i r - lambda_k|`` and ``cond(V)**2``
+    times it; only points between the two limits need the singular values.
+    """
+    limit = 1.0 / np.finfo(float).eps
+    gap = np.abs(1j * r[:, None] - lam)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        spread = np.nan_to_num(gap.max(axis=1) / gap.min(axis=1), nan=np.inf)
+        bad = spread > 2.0 * limit
+        unsure = ~bad & (spread * cond_vec**2 > 0.5 * limit)
+    if np.any(unsure):
+        idx = np.flatnonzero(unsure)
+        n = a.shape[-1]
+        shift = 1j * r[idx, None, None] * np.eye(n) - a[idx]
+        bad[idx] = np.linalg.cond(shift) > limit
+    if np.any(bad):
+        raise SimulationError(
+            "the bump's frequency (or its constant part) is an eigenvalue of A: an undamped "
+            "resonance has no modal form; use expm_response"
+        )
+
+
 def modal_response(
     a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, ratio: np.ndarray
 ) -> ModalBumpResponse:
     """Modal form of the bump response of ``P`` linear models.
+
+    Points with identical matrices share one eigen-decomposition.
 
     Parameters
     ----------
@@ -119,69 +200,70 @@ def modal_response(
         or the input resonates with an undamped mode; use :func:`expm_response`.
     """
     r = np.asarray(ratio, float)
-    lam, vec = np.linalg.eig(a)
-    cond = np.linalg.cond(vec)
-    if np.any(~np.isfinite(cond) | (cond > _EIG_CONDITION_LIMIT)):
-        raise SimulationError("state matrix is (nearly) defective: no modal form")
-    vinv = np.linalg.inv(vec)
+    a, b, c, d = (np.asarray(x, float) for x in (a, b, c, d))
     n = a.shape[-1]
     u0, u1 = _inputs(b.shape[-1], r)
-    shift = 1j * r[:, None, None] * np.eye(n) - a
-    if np.any(np.abs(np.linalg.det(a)) == 0) or np.any(
-        np.linalg.cond(shift) > 1.0 / np.finfo(float).eps
-    ):
+    first, inv = _unique_models(a, b, c, d)
+    au, bu, cu, du = a[first], b[first], c[first], d[first]
+    lam_u, vec_u = np.linalg.eig(au)
+    cond = np.linalg.cond(vec_u)
+    if np.any(~np.isfinite(cond) | (cond > _EIG_CONDITION_LIMIT)):
+        raise SimulationError("state matrix is (nearly) defective: no modal form")
+    if np.any(np.abs(np.linalg.det(au)) == 0):
         raise SimulationError(
             "the bump's frequency (or its constant part) is an eigenvalue of A: an undamped "
             "resonance has no modal form; use expm_response"
         )
+    vinv_u = np.linalg.inv(vec_u)
+    lam = lam_u[inv]
+    _check_resonance(a, lam, cond[inv], r)
+    # per model: constant part of the particular solution and the outputs' mode shapes
+    x0_u = -np.linalg.solve(au, 0.5 * bu[:, :, :1])[..., 0]
+    q0_u = _mv(cu, x0_u) + 0.5 * du[:, :, 0]
+    cv_u = _mm(cu.astype(complex), vec_u)
+    x0, vec, vinv, cv = x0_u[inv], vec_u[inv], vinv_u[inv], cv_u[inv]
+    # per point: the sinusoidal part
+    shift = 1j * r[:, None, None] * np.eye(n) - a
     try:
-        x0 = -np.linalg.solve(a, np.einsum("pnm,pm->pn", b, u0)[..., None])[..., 0]
-        x1 = np.linalg.solve(
-            shift, np.einsum("pnm,pm->pn", b.astype(complex), u1)[..., None]
-        )[..., 0]
+        x1 = np.linalg.solve(shift, _mv(b.astype(complex), u1)[..., None])[..., 0]
     except np.linalg.LinAlgError:
         raise SimulationError(
             "singular system at the bump's frequency: no modal form; use expm_response"
         ) from None
-    q0 = np.einsum("pjn,pn->pj", c, x0) + np.einsum("pjm,pm->pj", d, u0)
-    forced = np.einsum("pjn,pn->pj", c, x1) + np.einsum("pjm,pm->pj", d, u1)
+    forced = _mv(c.astype(complex), x1) + _mv(d.astype(complex), u1)
     # free part brings the state to rest at theta = 0
-    start = -(x0 + x1.real)
-    coef = np.einsum("pkn,pn->pk", vinv, start)
-    cv = np.einsum("pjn,pnk->pjk", c, vec)
+    coef = _mv(vinv, -(x0 + x1.real))
     during = cv * coef[:, None, :]
     # state at the bump's end: particular + free
     th_end = TWO_PI / r
     e_end = np.exp(lam * th_end[:, None])
-    x_end = x0 + (x1 * np.exp(1j * r * th_end)[:, None]).real
-    x_end = x_end + np.einsum("pnk,pk->pn", vec, coef * e_end).real
-    after = cv * np.einsum("pkn,pn->pk", vinv, x_end)[:, None, :]
-    return _fold_conjugates(ModalBumpResponse(r, lam, q0, forced, during, after))
+    x_end = x0 + (x1 * np.exp(1j * r * th_end)[:, None]).real + _mv(vec, coef * e_end).real
+    after = cv * _mv(vinv, x_end.astype(complex))[:, None, :]
+    idx, weight = _fold_plan(lam_u)
+    idx, weight = idx[inv], weight[inv]
+    lam_k = np.where(weight > 0, np.take_along_axis(lam, idx, axis=1), -1.0)
+    during = np.take_along_axis(during, idx[:, None, :], axis=2) * weight[:, None, :]
+    after = np.take_along_axis(after, idx[:, None, :], axis=2) * weight[:, None, :]
+    return ModalBumpResponse(r, lam_k, q0_u[inv], forced, during, after)
 
 
-def _fold_conjugates(m: ModalBumpResponse) -> ModalBumpResponse:
-    """Keep one mode of each complex-conjugate pair, with its amplitude doubled.
+def _fold_plan(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Modes kept of each complex-conjugate pair, and their weights (2, 1 or 0 for padding).
 
     The outputs are real, so ``Re(M e^(lambda t) + conj(M) e^(conj(lambda) t)) =
     Re(2 M e^(lambda t))``: half the exponentials to evaluate. Real modes keep weight
-    1; points with fewer kept modes are padded with zero amplitudes.
+    1; models with fewer kept modes are padded with zero weights (their ``lambda`` is
+    set to -1).
     """
-    lam = m.lam
     tol = 1e-12 * np.maximum(np.abs(lam), 1.0)
     upper = lam.imag > tol
-    real = np.abs(lam.imag) <= tol
-    keep = upper | real
+    keep = upper | (np.abs(lam.imag) <= tol)
     weight = np.where(upper, 2.0, 1.0)
     order = np.argsort(~keep, axis=1, kind="stable")
     k = int(keep.sum(axis=1).max())
     idx = order[:, :k]
     kept = np.take_along_axis(keep, idx, axis=1)
-    w = np.take_along_axis(weight, idx, axis=1) * kept
-    lam_k = np.take_along_axis(lam, idx, axis=1)
-    lam_k = np.where(kept, lam_k, -1.0)  # padding: any decaying mode with zero amplitude
-    during = np.take_along_axis(m.during, idx[:, None, :], axis=2) * w[:, None, :]
-    after = np.take_along_axis(m.after, idx[:, None, :], axis=2) * w[:, None, :]
-    return ModalBumpResponse(m.ratio, lam_k, m.q0, m.forced, during, after)
+    return idx, np.take_along_axis(weight, idx, axis=1) * kept
 
 
 def _nice(counts: np.ndarray) -> np.ndarray:
@@ -192,123 +274,695 @@ def _nice(counts: np.ndarray) -> np.ndarray:
     return np.maximum(nice, np.ceil(counts)).astype(int)
 
 
-def _newton(f, p, lo, hi, glo, ghi, max_iter: int = 30) -> np.ndarray:
-    """Roots of ``f(p, t, 1)`` in brackets ``[lo, hi]`` (sign change), Newton kept inside."""
+class _Phase:
+    """Selected outputs of ``P`` points in one phase, each a sum of exponentials.
 
-    def slope(a: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return tuple(f(p[a], t, (1, 2)))
+    ``q_j(t) = c_j + Re(sum_k amp[p, j, k] exp(lam[p, k] t))``, ``t`` from the phase's
+    start. Items (one output of one point) are numbered ``j * P + p``; their arrays are
+    stored component-major, ``(K, J P)``, so that every operation on them runs along
+    long rows.
 
-    t, *_ = bracketed_newton(
-        slope, lo, hi, glo, ghi, step_tol=1e-10, width_tol=4 * np.finfo(float).eps,
-        max_iter=max_iter,
-    )
-    return t
+    Parameters
+    ----------
+    lam : ndarray, shape (P, K)
+        Exponents of the components (complex) [1/theta].
+    amp : ndarray, shape (P, J, K)
+        Their complex amplitudes, for each of ``J`` outputs (the outputs' units).
+    const : ndarray, shape (P, J)
+        Constant parts (the outputs' units).
+    """
+
+    def __init__(self, lam: np.ndarray, amp: np.ndarray, const: np.ndarray) -> None:
+        n_pts, n_out, n_comp = amp.shape
+        self.n_points, self.n_out = n_pts, n_out
+        self.lam = np.ascontiguousarray(lam)
+        self.item_p = np.tile(np.arange(n_pts), n_out)
+        self.amp_t = np.ascontiguousarray(amp.transpose(2, 1, 0).reshape(n_comp, -1))
+        self.lam_t = np.ascontiguousarray(self.lam.T[:, self.item_p])
+        self.mag_t = np.abs(self.amp_t)
+        self.speed_t = np.abs(self.lam_t)
+        self.rate_t = np.ascontiguousarray(self.lam_t.real)
+        self.fastest = self.speed_t.max(axis=0)
+        self.const = np.ascontiguousarray(const.T).reshape(-1)
+        self.margin = _MARGIN * (self.mag_t.sum(axis=0) + np.abs(self.const)) + 1e-300
+        self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
+        self.curvature = np.abs(amp) * np.abs(self.lam[:, None, :]) ** 2  # (P, J, K)
+        # grid coefficients per point: rows (values, slopes) x (Re, Im) per component, 1
+        coef = np.zeros((n_pts, 2 * n_out, 2 * n_comp + 1))
+        slope = amp * self.lam[:, None, :]
+        coef[:, :n_out, 0:-1:2] = amp.real
+        coef[:, :n_out, 1:-1:2] = -amp.imag
+        coef[:, n_out:, 0:-1:2] = slope.real
+        coef[:, n_out:, 1:-1:2] = -slope.imag
+        coef[:, :n_out, -1] = const
+        self.coef = coef
+        self.amp = amp
+
+    @property
+    def n_items(self) -> int:
+        """Number of items, ``J P``."""
+        return self.n_points * self.n_out
+
+    def items_of(self, pts: np.ndarray) -> np.ndarray:
+        """Items of points ``pts``, shape ``(len(pts), J)``."""
+        return np.arange(self.n_out)[None, :] * self.n_points + pts[:, None]
+
+    def derivs(self, items: np.ndarray, t: np.ndarray, n: int) -> np.ndarray:
+        """Derivatives of orders ``0 .. n - 1`` of items ``items`` at times ``t`` (1-D).
+
+        Returns
+        -------
+        ndarray
+            Shape ``(n, len(items))``, in the outputs' units per ``theta**k``.
+        """
+        lam = self.lam_t[:, items]
+        w = self.amp_t[:, items] * np.exp(lam * t)
+        out = np.empty((n, items.size))
+        out[0] = w.real.sum(axis=0) + self.const[items]
+        for k in range(1, n):
+            w = w * lam
+            out[k] = w.real.sum(axis=0)
+        return out
+
+    def value(self, items: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """``q`` of items ``items`` at times ``t`` (1-D)."""
+        return self.derivs(items, t, 1)[0]
+
+    def envelopes(self, items: np.ndarray, a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
+        """Bounds on ``|q^(k)|``, ``k = 0 .. n - 1``, of items ``items`` over ``[a, b]``.
+
+        ``sum_j |amp_j| |lambda_j|^k max|exp(lambda_j t)|``, shape ``(n, len(items))``.
+        """
+        rate = self.rate_t[:, items]
+        speed = self.speed_t[:, items]
+        w = self.mag_t[:, items] * np.exp(rate * np.where(rate <= 0, a, b))
+        out = np.empty((n, items.size))
+        out[0] = w.sum(axis=0)
+        for k in range(1, n):
+            w = w * speed
+            out[k] = w.sum(axis=0)
+        return out
+
+    def exact_points(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Every output of points ``pts`` at times ``t`` (1-D), shape ``(len(pts), J)``."""
+        e = np.exp(self.lam[pts] * t[:, None])
+        return (self.amp[pts] * e[:, None, :]).real.sum(axis=2) + self.coef[pts, :self.n_out, -1]
+
+    def grid(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+             size: int) -> tuple[np.ndarray, np.ndarray]:
+        """Values and slopes of every output of points ``pts`` on uniform grids.
+
+        The grid of point ``pts[i]`` is ``lo[i] + (hi[i] - lo[i]) k / size``, ``k = 0
+        .. size``. Its exponentials are products of two tables, ``exp(lambda (lo + B u
+        h)) exp(lambda v h)`` with ``k = B u + v``, accurate to a few ulps.
+
+        Returns
+        -------
+        tuple of ndarray
+            Values, then slopes, shape ``(len(pts), 2 J, size + 1)``; and at each
+            sample, ``h^2/8`` times a bound on ``|q''|`` over the intervals beside it,
+            shape ``(len(pts), J, size + 1)``.
+        """
+        g = pts.size
+        n1 = size + 1
+        block = 4 if n1 <= 16 else 8 if n1 <= 64 else 16
+        nu = -(-n1 // block)
+        h = (hi - lo) / size
+        lam = self.lam[pts][:, :, None]
+        zv = np.exp(lam * (h[:, None, None] * np.arange(block)))
+        zu = np.exp(lam * (lo[:, None, None] + (block * h)[:, None, None] * np.arange(nu)))
+        k = np.arange(n1)
+        e = zu[:, :, k // block] * zv[:, :, k % block]
+        n_comp = e.shape[1]
+        basis = np.empty((g, 2 * n_comp + 1, n1))
+        basis[:, 0:-1:2] = e.real
+        basis[:, 1:-1:2] = e.imag
+        basis[:, -1] = 1.0
+        vs = np.matmul(self.coef[pts], basis)
+        # largest |exp(lambda t)| over the intervals beside each sample
+        rate = lam.real
+        t = lo[:, None, None] + h[:, None, None] * k
+        t = np.where(rate <= 0, np.maximum(t - h[:, None, None], lo[:, None, None]),
+                     np.minimum(t + h[:, None, None], hi[:, None, None]))
+        mag = np.exp(rate * t)
+        return vs, np.matmul(self.curvature[pts] * (h * h / 8.0)[:, None, None], mag)
 
 
-def _extremes(
-    f, lo: np.ndarray, hi: np.ndarray, samples: np.ndarray, grid=None, items=None,
-    curvature=None,
-) -> tuple[np.ndarray, ...]:
-    """Largest and smallest value of ``f(p, t, 0)`` on ``[lo_p, hi_p]`` for every point.
+def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
+                m2: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """Bound on ``max q`` over ``[a, a + h]`` from its ends and ``|q''| <= m2``.
 
-    Candidates: the interval's ends and every root of ``f(., ., 1)``, bracketed on a
-    grid of ``samples_p`` intervals and refined by :func:`_newton`; grid samples that
-    are discrete extrema without a bracket beside them are refined by Newton too.
+    ``q`` lies below ``qa + da s + m2 s^2/2`` and below ``qb - db (h - s) + m2 (h -
+    s)^2/2``; their difference is linear in ``s``, so the larger of the ends and the
+    parabolas' crossing bounds the maximum. ``q`` also lies below its chord plus
+    ``m2 s (h - s)/2``, at most ``max(qa, qb) + m2 h^2/8``; the smaller bound is returned.
+    """
+    d1 = da - db + m2 * h
+    d0 = qa - qb + db * h - 0.5 * m2 * h * h
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(d1 > 0, -d0 / d1, 0.0)
+    s = np.clip(np.nan_to_num(s), 0.0, h)
+    top = np.maximum(qa, qb)
+    return np.minimum(np.maximum(top, qa + s * (da + 0.5 * m2 * s)), top + 0.125 * m2 * h * h)
 
-    With ``items``, the ``P`` rows are those item numbers (passed to ``f``) and
-    ``grid(items, t)`` gives value and slope on the grid rows at once. With
-    ``curvature``, a bound on ``|q''|`` per row, a bracket is refined only if its
-    extremum could reach the row's sampled extreme: at a root ``t*`` of ``q'`` within
-    ``h`` of a sample ``q(t*)`` differs from it by at most ``curvature h^2 / 2``.
+
+def _chord_may_vanish(da: np.ndarray, db: np.ndarray, m3: np.ndarray, h: np.ndarray,
+                      noise: np.ndarray) -> np.ndarray:
+    """Whether ``q'`` (``da``, ``db`` at the ends of an interval of width ``h``, of one
+    sign or zero) may vanish inside given ``|q'''| <= m3``.
+
+    ``q'`` keeps above its chord less ``m3 s (h - s)/2``: it can reach zero (to within
+    ``noise``) only where that parabola does.
+    """
+    sgn = np.where(da != 0, np.sign(da), np.sign(db))
+    ua, ub = sgn * da, sgn * db
+    m3 = np.maximum(m3, 1e-300)
+    x = np.clip(0.5 * h - (ub - ua) / (m3 * h), 0.0, h)
+    return ua + (ub - ua) * x / h - 0.5 * m3 * x * (h - x) <= noise
+
+
+def _may_turn(ph: _Phase, item: np.ndarray, a: np.ndarray, b: np.ndarray, da: np.ndarray,
+              db: np.ndarray, noise: np.ndarray) -> np.ndarray:
+    """Whether ``q'`` may have a root inside ``[a, b]`` though the grid saw no sign change.
+
+    The exact derivatives at an end give ``q'`` as a polynomial of degree
+    :data:`_TAYLOR` ``- 1`` plus a remainder bounded from the modal magnitudes. If both
+    end slopes are beyond rounding, ``q'`` keeps above its chord less ``m3 s (h - s)/2``
+    with ``m3`` that expansion's bound on ``|q'''|``, so it can reach zero only where
+    that parabola does. If an end slope is zero to rounding, ``q'`` keeps the sign of its
+    first term beyond rounding wherever that term outweighs the later ones.
+    """
+    n_t = _TAYLOR
+    h = b - a
+    zb = np.abs(db) <= noise
+    za = np.abs(da) <= noise
+    x0 = np.where(zb & ~za, b, a)
+    fact = np.cumprod(np.concatenate([[1.0], np.arange(1.0, n_t + 2)]))
+    d = np.abs(ph.derivs(item, x0, n_t + 2))  # |q^(k)(x0)|, k = 0 .. n_t + 1
+    env = ph.envelopes(item, a, b, n_t + 3)
+    # |q'''| on [a, b]: Taylor terms (with their rounding) plus the remainder
+    hk = h[None, :] ** np.arange(n_t)[:, None] / fact[:n_t, None]
+    m3 = ((d[3:n_t + 2] + _MARGIN * env[3:n_t + 2]) * hk[:n_t - 1]).sum(axis=0)
+    m3 += env[n_t + 2] * h ** (n_t - 1) / fact[n_t - 1]
+    chord = _chord_may_vanish(da, db, m3, h, noise)
+    # an end slope zero to rounding: the first term beyond rounding must dominate
+    coef = d[2:n_t + 1] / fact[1:n_t, None]  # |q'| terms of order 1 .. n_t - 1 (per h^i)
+    level = _MARGIN * env[2:n_t + 1] / fact[1:n_t, None]
+    big = coef > level
+    first = np.argmax(big, axis=0)
+    found = big.any(axis=0)
+    i = np.arange(1, n_t)[:, None]
+    power = np.where(i > first + 1, i - first - 1, 0)
+    tail = np.where(i > first + 1, (coef + level) * h ** power, 0.0).sum(axis=0)
+    tail += env[n_t + 1] * h ** (n_t - first - 1) / fact[n_t]
+    lead = np.take_along_axis(coef, first[None], axis=0)[0]
+    dominated = ~found | (lead <= tail)
+    return np.where(za | zb, dominated | (za & zb), chord)
+
+
+def _hermite_root(lo: np.ndarray, hi: np.ndarray, qlo: np.ndarray, qhi: np.ndarray,
+                  glo: np.ndarray, ghi: np.ndarray) -> np.ndarray:
+    """Root of the slope of the cubic through the ends' values and slopes (a start)."""
+    h = hi - lo
+    dq = qhi - qlo
+    qa = -6.0 * dq + 3.0 * h * (glo + ghi)
+    qb = 6.0 * dq - 4.0 * h * glo - 2.0 * h * ghi
+    qc = h * glo
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(qb * qb - 4.0 * qa * qc, 0.0))
+        den = -qb - np.copysign(disc, qb)
+        s1 = 2.0 * qc / den
+        s2 = den / (2.0 * qa)
+        s = np.where((s1 > 0) & (s1 < 1), s1, s2)
+        falsi = glo / (glo - ghi)
+    s = np.where(np.isfinite(s) & (s > 0) & (s < 1), s, falsi)
+    s = np.where(np.isfinite(s) & (s > 0) & (s < 1), s, 0.5)
+    return lo + s * h
+
+
+def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: np.ndarray,
+            t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Roots of ``q'`` in brackets ``[lo, hi]`` (slope ``glo`` at ``lo``, of the other
+    sign at ``hi``), from ``t``.
+
+    At ``t`` the exact derivatives up to order :data:`_TAYLOR` give the Taylor
+    polynomial of ``q'``; Newton's method on it, kept inside the bracket, finds its root
+    ``t + d``. Where ``|lambda|_max |d| <= 0.02`` the polynomial's remainder is far
+    below rounding, so ``t + d`` is the root and the Taylor polynomial of ``q`` gives
+    the value there; elsewhere (a poor start) the expansion is repeated from ``t + d``.
 
     Returns
     -------
     tuple of ndarray
-        ``(max value, its time, min value, its time)``, shape ``(P,)``.
+        The roots and ``q`` there.
     """
-    n = lo.size
-    sizes = _nice(samples)
-    if sizes.size and int(sizes.max()) > _SAMPLE_BUDGET:
-        raise SimulationError(
-            f"the exact search needs {int(sizes.max()):,} grid samples for one point "
-            f"(limit {_SAMPLE_BUDGET:,}): the response decays too slowly (damping too "
-            "light) or the bump is too long for the model's fastest mode"
-        )
-    if items is None:
-        items = np.arange(n)
-    f_local = f
+    lo, hi, glo, t = lo.copy(), hi.copy(), glo.copy(), t.copy()
+    t_out = np.empty_like(t)
+    v_out = np.empty_like(t)
+    active = np.arange(t.size)
+    fact = np.cumprod(np.concatenate([[1.0], np.arange(1.0, _TAYLOR + 1)]))
+    for _ in range(_MAX_ITER):
+        a = active
+        ta = t[a]
+        d = ph.derivs(item[a], ta, _TAYLOR + 1) / fact[:, None]  # Taylor coefficients of q
+        # keep the bracket's sign information up to date with the exact slope
+        same = np.sign(d[1]) == np.sign(glo[a])
+        lo_a = np.where(same, ta, lo[a])
+        hi_a = np.where(same, hi[a], ta)
+        lo[a], hi[a] = lo_a, hi_a
+        glo[a] = np.where(same, d[1], glo[a])
+        # Newton's method on q'(ta + x) = sum_k k d_k x^(k-1)
+        x = np.zeros(a.size)
+        xlo, xhi = lo_a - ta, hi_a - ta
+        for _ in range(8):
+            g = np.zeros(a.size)
+            dg = np.zeros(a.size)
+            for k in range(_TAYLOR, 0, -1):
+                dg = dg * x + g
+                g = g * x + k * d[k]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                x_new = x - g / dg
+            x = np.where(np.isfinite(x_new), np.clip(x_new, xlo, xhi), x)
+        ok = np.abs(x) * ph.fastest[item[a]] <= 0.02
+        fin = a[ok]
+        xo = x[ok]
+        v = np.zeros(xo.size)
+        for k in range(_TAYLOR, -1, -1):
+            v = v * xo + d[k, ok]
+        t_out[fin] = ta[ok] + xo
+        v_out[fin] = v
+        t[a] = np.clip(ta + x, lo_a, hi_a)
+        active = a[~ok]
+        if active.size == 0:
+            break
+    if active.size:
+        t_out[active] = t[active]
+        v_out[active] = ph.value(item[active], t[active])
+    return t_out, v_out
 
-    def f(p, t, ks):
-        return f_local(items[p], t, ks)
-    cand_p, cand_t = [np.arange(n), np.arange(n)], [lo, hi]
-    br = []
-    groups = []
-    for size in np.unique(sizes):
-        idx_all = np.flatnonzero(sizes == size)
-        step = max(1, _CHUNK_SAMPLES // (int(size) + 1))  # bounded work arrays
-        groups += [(size, idx_all[k:k + step]) for k in range(0, idx_all.size, step)]
-    for size, idx in groups:
-        frac = np.linspace(0.0, 1.0, size + 1)
-        t = lo[idx, None] + (hi - lo)[idx, None] * frac[None, :]
-        val, der = f(idx, t, (0, 1)) if grid is None else grid(items[idx], t)
-        sc = der[:, :-1] * der[:, 1:] < 0
-        keep = sc
-        if curvature is not None:
-            h = (hi - lo)[idx, None] / size
-            slack = 0.5 * curvature[idx, None] * h**2
-            top = np.maximum(val[:, :-1], val[:, 1:]) + slack
-            bottom = np.minimum(val[:, :-1], val[:, 1:]) - slack
-            rising = der[:, :-1] > 0  # + to - : a maximum inside
-            keep = sc & np.where(rising, top >= val.max(axis=1, keepdims=True),
-                                 bottom <= val.min(axis=1, keepdims=True))
-        pb, jb = np.nonzero(keep)
-        br.append((idx[pb], t[pb, jb], t[pb, jb + 1], der[pb, jb], der[pb, jb + 1]))
-        pz, jz = np.nonzero(der[:, 1:-1] == 0)
-        cand_p.append(idx[pz])
-        cand_t.append(t[pz, jz + 1])
-        inner = val[:, 1:-1]
-        lone = ~sc[:, :-1] & ~sc[:, 1:]
-        local = ((inner >= val[:, :-2]) & (inner >= val[:, 2:])) | (
-            (inner <= val[:, :-2]) & (inner <= val[:, 2:])
-        )
-        pl, jl = np.nonzero(lone & local)
-        if pl.size:
-            # a pair of close roots inside one interval: Newton from the sample
-            tl = t[pl, jl + 1]
-            for _ in range(20):
-                d1, d2 = f(idx[pl], tl, (1, 2))
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    tl = np.clip(tl - np.where(d2 != 0, d1 / d2, 0.0), t[pl, jl], t[pl, jl + 2])
-            cand_p.append(idx[pl])
-            cand_t.append(tl)
-    bp, blo, bhi, bglo, bghi = (np.concatenate(x) for x in zip(*br, strict=True))
-    if bp.size:
-        cand_p.append(bp)
-        cand_t.append(_newton(f, bp, blo, bhi, bglo, bghi))
-    cp, ct = np.concatenate(cand_p), np.concatenate(cand_t)
-    (cv,) = f(cp, ct, (0,))
-    vmax = np.full(n, -np.inf)
-    vmin = np.full(n, np.inf)
-    np.maximum.at(vmax, cp, cv)
-    np.minimum.at(vmin, cp, cv)
-    tmax = np.zeros(n)
-    tmin = np.zeros(n)
-    hit = cv == vmax[cp]
-    tmax[cp[hit]] = ct[hit]
-    hit = cv == vmin[cp]
-    tmin[cp[hit]] = ct[hit]
+
+def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
+    """Candidate extremes of every item of ``ph`` on windows ``segments``.
+
+    Each segment is ``(pts, lo, hi, samples)``: points, window ``[lo, hi]`` and the
+    wanted number of grid samples, per point; every output of a point shares its grid.
+    Only intervals beside a sample within ``h^2/8 max|q''|`` of the item's largest (or
+    smallest) sample can hold its extreme. Of these, candidates are the roots of ``q'``
+    in brackets of a sign change whose bound (:func:`_taylor_max`) reaches the best
+    sample, grid samples where ``q'`` is zero to rounding, and, where ``q'`` may change
+    sign between two samples unseen by the grid (:func:`_may_turn`), the roots found on
+    a finer grid inside (:func:`_subdivide`). The windows' ends are the caller's.
+
+    Returns
+    -------
+    tuple of ndarray
+        Items, times and values of the candidates (values exact).
+    """
+    n_items = ph.n_items
+    nj = ph.n_out
+    best_hi = np.full(n_items, -np.inf)
+    best_lo = np.full(n_items, np.inf)
+    parts = []
+    for pts, lo, hi, samples in segments:
+        if pts.size == 0:
+            continue
+        sizes = _nice(samples)
+        if int(sizes.max()) > _SAMPLE_BUDGET:
+            raise SimulationError(
+                f"the exact search needs {int(sizes.max()):,} grid samples for one point "
+                f"(limit {_SAMPLE_BUDGET:,}): the response decays too slowly (damping too "
+                "light) or the bump is too long for the model's fastest mode"
+            )
+        it_all = ph.items_of(pts)
+        for size in np.unique(sizes):
+            size = int(size)
+            sel_all = np.flatnonzero(sizes == size)
+            step = max(1, _CHUNK_SAMPLES // (size + 1))
+            frac = np.linspace(0.0, 1.0, size + 1)
+            for k0 in range(0, sel_all.size, step):
+                sel = sel_all[k0:k0 + step]
+                vs, slack = ph.grid(pts[sel], lo[sel], hi[sel], size)
+                val, der = vs[:, :nj], vs[:, nj:]
+                it = it_all[sel]
+                vmax, vmin = val.max(axis=2), val.min(axis=2)
+                best_hi[it] = np.maximum(best_hi[it], vmax)
+                best_lo[it] = np.minimum(best_lo[it], vmin)
+                slack += ph.margin[it][..., None]
+                near = (val >= vmax[..., None] - slack) | (val <= vmin[..., None] + slack)
+                gi, ji, ii = np.nonzero(near[..., :-1] | near[..., 1:])
+                lo_g, span = lo[sel][gi], (hi[sel] - lo[sel])[gi]
+                parts.append((it[gi, ji], lo_g + span * frac[ii], lo_g + span * frac[ii + 1],
+                              val[gi, ji, ii], val[gi, ji, ii + 1], der[gi, ji, ii],
+                              der[gi, ji, ii + 1], slack[gi, ji, ii]))
+    if not parts:
+        return np.zeros(0, int), np.zeros(0), np.zeros(0)
+    item, a, b, qa, qb, da, db, s2 = (np.concatenate(x) for x in zip(*parts, strict=True))
+    h = b - a
+    noise = ph.noise[item]
+    zero_a, zero_b = np.abs(da) <= noise, np.abs(db) <= noise
+    cand_i = [item[zero_a], item[zero_b]]
+    cand_t = [a[zero_a], b[zero_b]]
+    sc = (da * db < 0) & ~zero_a & ~zero_b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        m2 = np.nan_to_num(s2 * 8.0 / (h * h))
+    marg = ph.margin[item]
+    can_max = _taylor_max(qa, da, qb, db, m2, h) >= best_hi[item] - marg
+    can_min = -_taylor_max(-qa, -da, -qb, -db, m2, h) <= best_lo[item] + marg
+    br = sc & np.where(da > 0, can_max, can_min)
+    sus = np.flatnonzero(~sc & (can_max | can_min))
+    # first with |q'''| <= |lambda|_max max|q''| (cheap), then with the exact derivatives
+    loose = _chord_may_vanish(da[sus], db[sus], m2[sus] * ph.fastest[item[sus]], h[sus],
+                              noise[sus])
+    sus = sus[loose | zero_a[sus] | zero_b[sus]]
+    sus = sus[_may_turn(ph, item[sus], a[sus], b[sus], da[sus], db[sus], noise[sus])]
+    brackets = [(item[br], a[br], b[br], da[br],
+                 _hermite_root(a[br], b[br], qa[br], qb[br], da[br], db[br]))]
+    if sus.size:
+        (li, lt), fine = _subdivide(ph, item[sus], a[sus], b[sus])
+        cand_i.append(li)
+        cand_t.append(lt)
+        brackets.append(fine)
+    bi, blo, bhi, bglo, bt = (np.concatenate(x) for x in zip(*brackets, strict=True))
+    ci, ct = np.concatenate(cand_i), np.concatenate(cand_t)
+    cv = ph.value(ci, ct)
+    rt, rv = _refine(ph, bi, blo, bhi, bglo, bt)
+    return np.concatenate([ci, bi]), np.concatenate([ct, rt]), np.concatenate([cv, rv])
+
+
+def _subdivide(ph: _Phase, item: np.ndarray, a: np.ndarray,
+               b: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, ...]]:
+    """Intervals where ``q'`` may change sign twice: brackets on a finer grid inside.
+
+    The intervals of one point share a grid of :data:`_SUBDIVISIONS` sub-intervals
+    (every output at once). Its sign changes of ``q'`` (beyond rounding) are brackets;
+    a sample of it that is a discrete extremum of ``q`` away from them starts Newton's
+    method on ``q'`` (kept inside the interval).
+
+    Returns
+    -------
+    tuple
+        Candidates ``(items, times)`` and brackets ``(items, lo, hi, slope at lo,
+        start)``.
+    """
+    n_pts, nj = ph.n_points, ph.n_out
+    p = ph.item_p[item]
+    key = np.stack([p.astype(float), a, b])
+    _, first, inv = np.unique(key, axis=1, return_index=True, return_inverse=True)
+    inv = inv.ravel()
+    vs, _ = ph.grid(p[first], a[first], b[first], _SUBDIVISIONS)
+    jl = item // n_pts
+    t = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, _SUBDIVISIONS + 1)
+    val, der = vs[inv, jl], vs[inv, nj + jl]
+    noise = ph.noise[item][:, None]
+    pos, neg = der > noise, der < -noise
+    sc = (pos[:, :-1] & neg[:, 1:]) | (neg[:, :-1] & pos[:, 1:])
+    pi, ji = np.nonzero(sc)
+    lo, hi = t[pi, ji], t[pi, ji + 1]
+    brackets = (item[pi], lo, hi, der[pi, ji],
+                _hermite_root(lo, hi, val[pi, ji], val[pi, ji + 1], der[pi, ji],
+                              der[pi, ji + 1]))
+    mid = val[:, 1:-1]
+    local = (((mid >= val[:, :-2]) & (mid >= val[:, 2:]))
+             | ((mid <= val[:, :-2]) & (mid <= val[:, 2:])))
+    li, lj = np.nonzero(local & ~sc[:, :-1] & ~sc[:, 1:])
+    zi, zj = np.nonzero(~pos & ~neg)
+    il = item[li]
+    tl = t[li, lj + 1]
+    for _ in range(20 if li.size else 0):
+        _, s1, s2 = ph.derivs(il, tl, 3)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tl = np.clip(tl - np.where(s2 != 0, s1 / s2, 0.0), t[li, lj], t[li, lj + 2])
+    return (np.concatenate([il, item[zi]]), np.concatenate([tl, t[zi, zj]])), brackets
+
+
+def _best(n_items: int, ci: np.ndarray, ct: np.ndarray,
+          cv: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Largest and smallest candidate of every item, with its time."""
+    vmax = np.full(n_items, -np.inf)
+    vmin = np.full(n_items, np.inf)
+    np.maximum.at(vmax, ci, cv)
+    np.minimum.at(vmin, ci, cv)
+    tmax = np.zeros(n_items)
+    tmin = np.zeros(n_items)
+    hit = cv == vmax[ci]
+    tmax[ci[hit]] = ct[hit]
+    hit = cv == vmin[ci]
+    tmin[ci[hit]] = ct[hit]
     return vmax, tmax, vmin, tmin
 
 
-def _update(best_v, best_t, cand_v, cand_t, larger: bool) -> None:
-    """In place: keep the larger (or smaller) of the current and the candidate values."""
-    better = cand_v > best_v if larger else cand_v < best_v
-    best_v[better] = cand_v[better]
-    best_t[better] = cand_t[better]
+def _point_candidates(ph: _Phase, pts: np.ndarray,
+                      times: list[np.ndarray]) -> tuple[np.ndarray, ...]:
+    """Every output of points ``pts`` at each of ``times`` (per point) as candidates."""
+    t = np.concatenate(times)
+    p = np.tile(pts, len(times))
+    v = ph.exact_points(p, t)  # (n, J)
+    it = ph.items_of(p)
+    return it.ravel(), np.repeat(t, ph.n_out), v.ravel()
 
 
-#: Transients below this fraction of an output's scale are dropped (below rounding).
-_NEGLIGIBLE = 1e-17
+def _envelope_cut(ph: _Phase, amp: np.ndarray, sigma: np.ndarray,
+                  known: tuple[np.ndarray, ...], t_max: np.ndarray) -> np.ndarray:
+    """Time after which no item of a free response can beat its known extremes.
+
+    After ``S``, ``|q| <= sum_k |N_k| exp(-sigma_k S)``; once that is below both the
+    largest known value and minus the smallest, neither extreme can lie later.
+
+    Parameters
+    ----------
+    ph : _Phase
+        The free response.
+    amp : ndarray, shape (P, J, K)
+        ``|N_k|`` of each output.
+    sigma : ndarray, shape (P, K)
+        Decay rates ``-Re lambda_k`` (>= 0).
+    known : tuple of ndarray
+        Items, times and values already known (exact), shape ``(n,)`` each.
+    t_max : ndarray, shape (P,)
+        Longest window wanted; returned where there is no cut.
+
+    Returns
+    -------
+    ndarray, shape (P, J)
+        The cut for each output (at most ``t_max``).
+    """
+    n_pts, nj = ph.n_points, ph.n_out
+    ci, _, cv = known
+    hi = np.full(ph.n_items, -np.inf)
+    lo = np.full(ph.n_items, np.inf)
+    np.maximum.at(hi, ci, cv)
+    np.minimum.at(lo, ci, cv)
+    thr = np.minimum(hi, -lo).reshape(nj, n_pts).T - ph.margin.reshape(nj, n_pts).T
+    total = amp.sum(axis=2)
+    cut = np.broadcast_to(t_max[:, None], (n_pts, nj)).copy()
+    ok = (thr > 0) & np.all(sigma > 0, axis=1)[:, None] & (total > thr)
+    # ln E(S) is convex and decreasing: Newton's method from S = 0 stays below the root
+    s = np.zeros((n_pts, nj))
+    log_thr = np.log(np.where(ok, thr, 1.0))
+    for _ in range(12):
+        terms = amp * np.exp(-sigma[:, None, :] * s[..., None])
+        e = terms.sum(axis=2)
+        de = -(terms * sigma[:, None, :]).sum(axis=2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = s - np.where(ok, (np.log(e) - log_thr) * e / de, 0.0)
+    s = np.nan_to_num(s, nan=np.inf, posinf=np.inf) * (1.0 + 1e-9) + 1e-12
+    terms = amp * np.exp(-sigma[:, None, :] * s[..., None])
+    ok &= terms.sum(axis=2) <= thr
+    return np.where(ok, np.minimum(s, cut), cut)
+
+
+def _outputs_extremes(m: ModalBumpResponse, js: list[int]) -> list[Extremes]:
+    """:func:`outputs_extremes` for points that all have ``m.lam.shape[1]`` modes."""
+    n, nj = m.ratio.size, len(js)
+    end = m.end
+    lam = m.lam
+    sigma = -lam.real
+    speed = np.abs(lam)
+    r = m.ratio
+    pts = np.arange(n)
+    items = np.arange(n * nj)
+    item_p = np.tile(pts, nj)
+    n_modes = lam.shape[1]
+
+    # ---- during the bump: modes and the input's sinusoid, about a constant
+    during_amp = m.during[:, js, :]
+    forced = m.forced[:, js]
+    ph = _Phase(np.concatenate([lam, 1j * r[:, None]], axis=1),
+                np.concatenate([during_amp, forced[:, :, None]], axis=2), m.q0[:, js])
+    # settling time of each mode (below 1e-17 of the scale), the latest over the outputs
+    amp_d = np.abs(during_amp)  # (n, J, K)
+    scale = np.abs(m.q0[:, js]) + np.abs(forced) + amp_d.sum(axis=2)
+    small = amp_d <= _NEGLIGIBLE * scale[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_k = np.log(amp_d / (_NEGLIGIBLE * np.maximum(scale, 1e-300))[..., None])
+        t_k = t_k / sigma[:, None, :]
+    t_k = np.where(small, 0.0, np.where(sigma[:, None, :] > 0, t_k, np.inf))
+    t_k = np.minimum(np.nan_to_num(t_k, nan=np.inf).max(axis=1), end[:, None])  # (n, K)
+    settle = t_k.max(axis=1)
+    # a mode needs dense samples while its q'' amplitude is at least 1% of a slower
+    # component's (the input's sinusoid or a slower, less damped mode)
+    curv = ph.curvature  # (n, J, K + 1), the input's last
+    ref_speed = np.concatenate([speed, r[:, None]], axis=1)
+    ref_sigma = np.concatenate([sigma, np.zeros((n, 1))], axis=1)
+    slower = ((ref_speed[:, None, :] < speed[:, :, None])
+              & (ref_sigma[:, None, :] < sigma[:, :, None]))  # (n, K, K + 1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        t_ref = np.log(curv[:, :, :n_modes, None] / (0.1 * curv[:, :, None, :]))
+        t_ref = t_ref / (sigma[:, :, None] - ref_sigma[:, None, :])[:, None]
+    t_ref = np.where(slower[:, None] & (curv[:, :, None, :] > 0),
+                     np.maximum(np.nan_to_num(t_ref, nan=np.inf), 0.0), np.inf)
+    dense = np.where(curv[:, :, :n_modes] > 0, t_ref.min(axis=3), 0.0).max(axis=1)
+    dense = np.minimum(dense, t_k)  # (n, K)
+    bounds = np.concatenate([np.zeros((n, 1)), np.sort(dense, axis=1), settle[:, None]],
+                            axis=1)
+    segments = []
+    for seg in range(bounds.shape[1] - 1):
+        lo, hi = bounds[:, seg], bounds[:, seg + 1]
+        alive = dense > lo[:, None]
+        w_seg = np.maximum(r, np.where(alive, speed, 0.0).max(axis=1))
+        sel = np.flatnonzero(hi > lo)
+        samples = _SAMPLES_PER_PERIOD * (hi - lo) * w_seg / TWO_PI + 1
+        segments.append((sel, lo[sel], hi[sel], samples[sel]))
+    times = [np.zeros(n), end] + [bounds[:, k] for k in range(1, bounds.shape[1])]
+    cands = [_point_candidates(ph, pts, times), _search(ph, segments)]
+    split = items[(settle < end)[item_p]]
+    if split.size:
+        # the steady sinusoid q0 + Re(F exp(i r t)): extremes where r t + arg F = k pi
+        p = item_p[split]
+        rp = r[p]
+        phi = np.angle(forced.T.ravel()[split])
+        k0 = np.ceil((rp * settle[p] + phi) / np.pi)
+        th = [(np.pi * (k0 + dk) - phi) / rp for dk in (0.0, 1.0)]
+        et = np.concatenate([np.where(x <= end[p], x, end[p]) for x in th])
+        ei = np.tile(split, 2)
+        cands.append((ei, et, ph.value(ei, et)))
+    pmax, tpmax, pmin, tpmin = _best(n * nj, *(np.concatenate(x)
+                                               for x in zip(*cands, strict=True)))
+
+    # ---- after the bump
+    after_amp = m.after[:, js, :]
+    ph = _Phase(lam, after_amp, np.zeros((n, nj)))
+    amp = np.abs(after_amp)  # (n, J, K)
+    total = amp.sum(axis=2)
+    live = amp > _NEGLIGIBLE * np.maximum(total, 1e-300)[..., None]
+    undamped = live & (sigma <= 1e-12 * speed)[:, None, :]
+    any_undamped = undamped.any(axis=2)  # (n, J)
+    if np.any(any_undamped & (live & ~undamped).any(axis=2)):
+        raise SimulationError(
+            "after the bump some modes are undamped (decay rate below 1e-12 of their "
+            "frequency) and others decay: no exact residual search for such a mix"
+        )
+    live_any = live.any(axis=1)  # (n, K)
+    slowest = np.argmin(np.where(live_any, sigma, np.inf), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_k = np.log(amp / (_NEGLIGIBLE * np.maximum(total, 1e-300))[..., None])
+        t_k = t_k / sigma[:, None, :]
+    t_k = np.where(live, t_k, 0.0)
+    t_k[pts, :, slowest] = 0.0
+    tail = np.nan_to_num(t_k.max(axis=(1, 2)), nan=0.0, posinf=0.0)
+    tail = np.where(any_undamped.any(axis=1), 0.0, tail)
+    # dense sampling while the faster modes' q'' amplitude is 1% of the slowest's
+    curv = amp * speed[:, None, :] ** 2
+    sig_s = sigma[pts, slowest]
+    ref = 0.1 * curv[pts, :, slowest]  # (n, J)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_sub = np.log(curv / ref[..., None]) / (sigma - sig_s[:, None])[:, None, :]
+    faster = live & (sigma > sig_s[:, None])[:, None, :]
+    t_sub = np.where(faster, np.maximum(t_sub, 0.0), 0.0)
+    t_sub = np.where(ref > 0, t_sub.max(axis=2), tail[:, None])  # (n, J)
+    t_sub = np.minimum(np.nan_to_num(t_sub, nan=np.inf, posinf=np.inf), tail[:, None])
+    # the tail: one damped mode, Re(N exp(lambda t)); its stationary points are where
+    # omega t + arg(N lambda) = pi/2 + k pi; the first two after `tail` cover max and
+    # min; each mode's first two after 0 give early bounds for the envelope's cut
+    amp_i = after_amp.transpose(1, 0, 2).reshape(n * nj, -1)
+    closed = []
+    for k, t0 in [(slowest[item_p], tail[item_p])] + [
+            (np.full(n * nj, k), np.zeros(n * nj)) for k in range(n_modes)]:
+        lam_k = lam[item_p, k]
+        nl = amp_i[items, k] * lam_k
+        om = np.abs(lam_k.imag)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            first = t0 + np.mod(0.5 * np.pi - np.angle(nl) - om * t0, np.pi) / om
+            second = first + np.pi / om
+        for th in (first, second):
+            closed.append(np.nan_to_num(np.where(om > 0, th, t0), nan=0.0, posinf=0.0))
+    ct = np.concatenate(closed)
+    ci = np.tile(items, len(closed))
+    known = [_point_candidates(ph, pts, [np.zeros(n)]), (ci, ct, ph.value(ci, ct))]
+    cut = _envelope_cut(ph, amp, sigma, tuple(np.concatenate(x)
+                                               for x in zip(*known, strict=True)), tail)
+    t_dense = np.minimum(t_sub, cut).max(axis=1)
+    t_end = np.minimum(tail[:, None], cut).max(axis=1)
+    t_dense = np.minimum(t_dense, t_end)
+    segments = []
+    for lo, hi, w in ((np.zeros(n), t_dense, speed.max(axis=1)),
+                      (t_dense, t_end, speed[pts, slowest])):
+        sel = np.flatnonzero((tail > 0) & (hi > lo))
+        samples = _SAMPLES_PER_PERIOD * (hi - lo) * w / TWO_PI + 1
+        segments.append((sel, lo[sel], hi[sel], samples[sel]))
+    known.append(_point_candidates(ph, pts, [t_dense, t_end]))
+    known.append(_search(ph, segments))
+    rmax, trmax, rmin, trmin = _best(n * nj, *(np.concatenate(x)
+                                               for x in zip(*known, strict=True)))
+    und = any_undamped.T.ravel()  # item order: output-major
+    if und.any():
+        sup = total.T.ravel()
+        rmax = np.where(und, sup, rmax)
+        rmin = np.where(und, -sup, rmin)
+        trmax = np.where(und, np.nan, trmax)
+        trmin = np.where(und, np.nan, trmin)
+    out = []
+    endi = end[item_p]
+    for k in range(nj):
+        s_ = slice(k * n, (k + 1) * n)
+        out.append(Extremes(pmax[s_], tpmax[s_], pmin[s_], tpmin[s_], rmax[s_],
+                            (trmax + endi)[s_], rmin[s_], (trmin + endi)[s_]))
+    return out
+
+
+
+def _trailing_padding(m: ModalBumpResponse) -> np.ndarray:
+    """Number of padding modes (zero amplitudes, ``lambda = -1``) at the end of each point."""
+    pad = (m.lam == -1.0) & np.all(m.during == 0, axis=1) & np.all(m.after == 0, axis=1)
+    return np.cumprod(pad[:, ::-1], axis=1).sum(axis=1)
+
+
+def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[Extremes]:
+    """Exact extremes of outputs ``js`` during and after the bump, for every point.
+
+    During the bump, once the free modes have decayed below ``1e-17`` of the outputs'
+    scale the response is the steady sinusoid ``q0 + Re(F exp(i r theta))``, whose
+    extremes are known; the grid and root search covers only the transient before,
+    sampled, between successive settling times, by the modes not yet settled. After the
+    bump, dense sampling lasts only while the faster modes shape the slope, and once
+    every mode but the slowest has decayed below ``1e-17`` the response is one damped
+    mode whose first extrema are known in closed form. The outputs of a point share
+    their grids, so each exponential is computed once for all of them. Points are
+    searched with their own modes only (without the padding of points with fewer
+    modes), so a point's extremes do not depend on the other points.
+    """
+    js = [int(j) for j in js]
+    n_modes = m.lam.shape[1] - _trailing_padding(m)
+    if np.all(n_modes == m.lam.shape[1]):
+        return _outputs_extremes(m, js)
+    fields = [np.empty((len(js), m.ratio.size)) for _ in range(8)]
+    for k in np.unique(n_modes):
+        sel = np.flatnonzero(n_modes == k)
+        sub = ModalBumpResponse(m.ratio[sel], m.lam[sel, :k], m.q0[sel], m.forced[sel],
+                                m.during[sel][:, :, :k], m.after[sel][:, :, :k])
+        for jl, ext in enumerate(_outputs_extremes(sub, js)):
+            for f, name in zip(fields, _EXTREMES_FIELDS, strict=True):
+                f[jl, sel] = getattr(ext, name)
+    return [Extremes(*(f[jl] for f in fields)) for jl in range(len(js))]
+
+
+_EXTREMES_FIELDS = ("primary_max", "primary_max_time", "primary_min", "primary_min_time",
+                    "residual_max", "residual_max_time", "residual_min", "residual_min_time")
+
+
+def output_extremes(m: ModalBumpResponse, j: int) -> Extremes:
+    """Exact extremes of output ``j``; see :func:`outputs_extremes`."""
+    return outputs_extremes(m, [j])[0]
 
 
 def _items_during(
@@ -338,208 +992,6 @@ def _items_after(
         lam, amp = lam[..., None, :], amp[..., None, :]
     e_mod = amp * np.exp(lam * t[..., None])
     return [(e_mod * lam**k).sum(axis=-1).real for k in ks]
-
-
-def _joint_grid(m: ModalBumpResponse, p: np.ndarray, j: np.ndarray, t: np.ndarray,
-                phase: str, js: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Value and slope on grid rows ``t`` (one per item), exponentials shared by outputs.
-
-    Items of one point must have identical rows; each row's exponentials are computed
-    once and combined with the amplitudes of every output in ``js``; ``j`` indexes
-    ``js``.
-    """
-    u, first, inv = np.unique(p, return_index=True, return_inverse=True)
-    tu = t[first]
-    lam = m.lam[u][:, None, :]
-    e_mod = np.exp(lam * tu[..., None])  # (U, S, K)
-    amps = (m.during if phase == "during" else m.after)[u][:, js, :]  # (U, J, K)
-    val = np.einsum("usk,ujk->ujs", e_mod, amps).real
-    der = np.einsum("usk,ujk->ujs", e_mod * lam, amps).real
-    if phase == "during":
-        iw = 1j * m.ratio[u][:, None]
-        e_in = np.exp(iw * tu)  # (U, S)
-        forced = m.forced[u][:, js, None]
-        val = val + (forced * e_in[:, None, :]).real + m.q0[u][:, js, None]
-        der = der + (forced * (iw * e_in)[:, None, :]).real
-    return val[inv, j], der[inv, j]
-
-
-def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[Extremes]:
-    """Exact extremes of outputs ``js`` during and after the bump, for every point.
-
-    During the bump, once the free modes have decayed below ``1e-17`` of the outputs'
-    scale the response is the steady sinusoid ``q0 + Re(F exp(i r theta))``, whose
-    extremes are known; the grid and Newton search covers only the transient before,
-    sampled, between successive settling times, by the modes not yet settled. After the
-    bump, dense sampling lasts only while the faster modes shape the slope, and once
-    every mode but the slowest has decayed below ``1e-17`` the response is one damped
-    mode whose first extrema are known in closed form. The outputs of a point share
-    their grids, so each exponential is computed once for all of them.
-    """
-    js = np.asarray(list(js), int)
-    n, nj = m.ratio.size, js.size
-    item_p = np.tile(np.arange(n), nj)
-    item_j = np.repeat(js, n)
-    item_local = np.repeat(np.arange(nj), n)
-    items = np.arange(n * nj)
-    end = m.end
-    lam = m.lam
-    sigma = -lam.real
-    speed = np.abs(lam)
-
-    # bounds on |q''| over all theta >= 0 (every mode decays: |exp(lambda t)| <= 1)
-    lam2 = np.abs(lam) ** 2
-    curv_during = (np.abs(m.forced[item_p, item_j]) * m.ratio[item_p] ** 2
-                   + (np.abs(m.during[item_p, item_j]) * lam2[item_p]).sum(axis=1))
-    curv_after = (np.abs(m.after[item_p, item_j]) * lam2[item_p]).sum(axis=1)
-
-    def f_during(q, t, ks):
-        return _items_during(m, item_p[q], item_j[q], t, ks)
-
-    def f_after(q, t, ks):
-        return _items_after(m, item_p[q], item_j[q], t, ks)
-
-    def g_during(q, t):
-        return _joint_grid(m, item_p[q], item_local[q], t, "during", js)
-
-    def g_after(q, t):
-        return _joint_grid(m, item_p[q], item_local[q], t, "after", js)
-
-    def per_item(a: np.ndarray) -> np.ndarray:
-        return a[item_p]
-
-    best = {
-        "pmax": np.full(n * nj, -np.inf), "tpmax": np.zeros(n * nj),
-        "pmin": np.full(n * nj, np.inf), "tpmin": np.zeros(n * nj),
-    }
-
-    def merge(sel, vmax, t1, vmin, t2, kmax="pmax", kmin="pmin"):
-        for key, cv, ct, larger in ((kmax, vmax, t1, True), (kmin, vmin, t2, False)):
-            tkey = "t" + key
-            sub_v, sub_t = best[key][sel], best[tkey][sel]
-            _update(sub_v, sub_t, cv, ct, larger)
-            best[key][sel], best[tkey][sel] = sub_v, sub_t
-
-    # ---- during the bump: settling time of each mode, the latest over the outputs
-    amp_d = np.abs(m.during[:, js, :])  # (n, J, K)
-    scale = np.abs(m.q0[:, js]) + np.abs(m.forced[:, js]) + amp_d.sum(axis=2)
-    small = amp_d <= _NEGLIGIBLE * scale[..., None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_k = np.log(amp_d / (_NEGLIGIBLE * np.maximum(scale, 1e-300))[..., None])
-        t_k = t_k / sigma[:, None, :]
-    t_k = np.where(small, 0.0, np.where(sigma[:, None, :] > 0, t_k, np.inf))
-    t_k = np.minimum(np.nan_to_num(t_k, nan=np.inf).max(axis=1), end[:, None])  # (n, K)
-    settle = t_k.max(axis=1)
-    bounds = np.concatenate([np.zeros((n, 1)), np.sort(t_k, axis=1)], axis=1)
-    for seg in range(bounds.shape[1] - 1):
-        lo, hi = bounds[:, seg], bounds[:, seg + 1]
-        alive = t_k > lo[:, None]
-        w_seg = np.maximum(m.ratio, np.where(alive, speed, 0.0).max(axis=1))
-        todo = items[per_item(hi > lo)]
-        if todo.size == 0:
-            continue
-        samples = _SAMPLES_PER_PERIOD * (hi - lo) * w_seg / TWO_PI + 1
-        res = _extremes(f_during, per_item(lo)[todo], per_item(hi)[todo],
-                        per_item(samples)[todo], grid=g_during, items=todo,
-                        curvature=curv_during[todo])
-        merge(todo, *res)
-    (v0,) = f_during(items, np.zeros(items.size), (0,))
-    merge(items, v0, np.zeros(items.size), v0, np.zeros(items.size))
-    split = items[per_item(settle < end)]
-    if split.size:
-        p = item_p[split]
-        r = m.ratio[p]
-        phi = np.angle(m.forced[p, item_j[split]])
-        k0 = np.ceil((r * settle[p] + phi) / np.pi)
-        cands = [end[p]]
-        for dk in (0.0, 1.0):
-            th = (np.pi * (k0 + dk) - phi) / r
-            cands.append(np.where(th <= end[p], th, end[p]))
-        for th in cands:
-            (val,) = f_during(split, th, (0,))
-            merge(split, val, th, val, th)
-
-    # ---- after the bump
-    amp = np.abs(m.after[:, js, :])  # (n, J, K)
-    total = amp.sum(axis=2)
-    live = amp > _NEGLIGIBLE * np.maximum(total, 1e-300)[..., None]
-    undamped = live & (sigma <= 1e-12 * speed)[:, None, :]
-    any_undamped = undamped.any(axis=2)  # (n, J)
-    if np.any(any_undamped & (live & ~undamped).any(axis=2)):
-        raise SimulationError(
-            "after the bump some modes are undamped (decay rate below 1e-12 of their "
-            "frequency) and others decay: no exact residual search for such a mix"
-        )
-    live_any = live.any(axis=1)  # (n, K)
-    slowest = np.argmin(np.where(live_any, sigma, np.inf), axis=1)
-    pts = np.arange(n)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_k = np.log(amp / (_NEGLIGIBLE * np.maximum(total, 1e-300))[..., None])
-        t_k = t_k / sigma[:, None, :]
-    t_k = np.where(live, t_k, 0.0)
-    t_k[pts, :, slowest] = 0.0
-    tail = np.nan_to_num(t_k.max(axis=(1, 2)), nan=0.0, posinf=0.0)
-    tail = np.where(any_undamped.any(axis=1), 0.0, tail)
-    # dense sampling while the faster modes shape the slope (see the docstring)
-    amp_s = amp * speed[:, None, :]
-    sig_s = sigma[pts, slowest]
-    w_s = speed[pts, slowest]
-    ref = 0.01 * w_s[:, None] * amp_s[pts, :, slowest]  # (n, J)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_sub = np.log(speed[:, None, :] * amp_s / ref[..., None])
-        t_sub = t_sub / (sigma - sig_s[:, None])[:, None, :]
-    faster = live & (sigma > sig_s[:, None])[:, None, :]
-    t_sub = np.where(faster, np.maximum(t_sub, 0.0), 0.0)
-    t_sub = np.where(ref > 0, t_sub.max(axis=2), tail[:, None]).max(axis=1)
-    t_sub = np.minimum(np.nan_to_num(t_sub, nan=np.inf, posinf=np.inf), tail)
-
-    (q_end,) = f_after(items, np.zeros(items.size), (0,))
-    best.update(rmax=q_end.copy(), trmax=np.zeros(items.size), rmin=q_end.copy(),
-                trmin=np.zeros(items.size))
-    grid = items[per_item(tail > 0)]
-    if grid.size:
-        for lo, hi, w in ((np.zeros(n), t_sub, speed.max(axis=1)), (t_sub, tail, w_s)):
-            samples = _SAMPLES_PER_PERIOD * (hi - lo) * w / TWO_PI + 1
-            res = _extremes(f_after, per_item(lo)[grid], per_item(hi)[grid],
-                            per_item(samples)[grid], grid=g_after, items=grid,
-                            curvature=curv_after[grid])
-            merge(grid, *res, kmax="rmax", kmin="rmin")
-    # the tail: one damped mode, Re(N exp(lambda t)); its stationary points are where
-    # omega t + arg(N lambda) = pi/2 + k pi; the first two after `tail` cover max and min
-    lam_s = lam[item_p, slowest[item_p]]
-    nl = m.after[item_p, item_j, slowest[item_p]] * lam_s
-    om = np.abs(lam_s.imag)
-    t0 = tail[item_p]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        first = t0 + np.mod(0.5 * np.pi - np.angle(nl) - om * t0, np.pi) / om
-    with np.errstate(divide="ignore", invalid="ignore"):
-        second = first + np.pi / om
-    for th in (first, second):
-        th = np.where(om > 0, th, t0)
-        (val,) = f_after(items, np.nan_to_num(th, nan=0.0, posinf=0.0), (0,))
-        merge(items, val, th, val, th, kmax="rmax", kmin="rmin")
-    und = any_undamped.T.ravel()  # item order: output-major
-    if und.any():
-        sup = total.T.ravel()
-        best["rmax"] = np.where(und, sup, best["rmax"])
-        best["rmin"] = np.where(und, -sup, best["rmin"])
-        best["trmax"] = np.where(und, np.nan, best["trmax"])
-        best["trmin"] = np.where(und, np.nan, best["trmin"])
-    out = []
-    endi = per_item(end)
-    for k in range(nj):
-        s_ = slice(k * n, (k + 1) * n)
-        out.append(Extremes(
-            best["pmax"][s_], best["tpmax"][s_], best["pmin"][s_], best["tpmin"][s_],
-            best["rmax"][s_], (best["trmax"] + endi)[s_], best["rmin"][s_],
-            (best["trmin"] + endi)[s_],
-        ))
-    return out
-
-
-def output_extremes(m: ModalBumpResponse, j: int) -> Extremes:
-    """Exact extremes of output ``j``; see :func:`outputs_extremes`."""
-    return outputs_extremes(m, [j])[0]
 
 
 def response(m: ModalBumpResponse, theta: np.ndarray) -> np.ndarray:
@@ -589,6 +1041,8 @@ def expm_response(
     w0 = np.zeros(n + 3)
     w0[n] = 1.0
     w0[n + 2] = 1.0
+    from scipy.linalg import expm
+
     theta = np.asarray(theta, float)
     end = TWO_PI / r
     out = np.zeros((c.shape[0], theta.size))

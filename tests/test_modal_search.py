@@ -1,0 +1,116 @@
+"""Tests of the extremes search of :mod:`suspension_ctrl.engine.modal`.
+
+Independent answers used here:
+
+* sums of damped sinusoids written here, their maxima found by dense sampling;
+* the quarter car's DOP853 integration of :mod:`tests.test_quarter_car_spectrum`
+  (equations of motion written there);
+* the same models solved one at a time (bit for bit).
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from suspension_ctrl.engine import modal
+from suspension_ctrl.models.quarter_car import QC_OUTPUTS, QuarterCar
+from tests.test_quarter_car_spectrum import QUANTITIES, reference
+
+ROOT = Path(__file__).resolve().parent.parent
+TWO_PI = 2.0 * math.pi
+#: Spectrum quantity -> quarter-car output.
+OUTPUT = {"acceleration": "xs_ddot", "unsprung_acceleration": "xu_ddot",
+          "relative_displacement": "suspension_travel", "displacement": "xs",
+          "tyre_force": "tyre_force"}
+
+
+def stacked(cases):
+    """Normalised quarter-car matrices and ratios for points ``(r, zeta)``."""
+    mats = [QuarterCar.from_ratios(zeta=z).matrices(normalised=True) for _, z in cases]
+    a, b, c, d = (np.stack(x) for x in zip(*mats, strict=True))
+    return a, b, c, d, np.array([r for r, _ in cases], float)
+
+
+def test_points_do_not_depend_on_the_others():
+    """Models stacked in any order (repeated ones sharing an eigen-decomposition) give
+    exactly what each gives alone: modal form and extremes."""
+    cases = [(0.7, 0.2), (3.0, 0.4), (0.7, 0.4), (12.0, 0.2), (3.0, 0.2), (45.0, 0.05)]
+    a, b, c, d, r = stacked(cases)
+    together = modal.modal_response(a, b, c, d, r)
+    ext = modal.outputs_extremes(together, range(len(QC_OUTPUTS)))
+    for i in range(len(cases)):
+        alone = modal.modal_response(a[i:i + 1], b[i:i + 1], c[i:i + 1], d[i:i + 1], r[i:i + 1])
+        for field in ("lam", "q0", "forced", "during", "after"):
+            np.testing.assert_array_equal(getattr(together, field)[i],
+                                          getattr(alone, field)[0], err_msg=field)
+        one = modal.outputs_extremes(alone, range(len(QC_OUTPUTS)))
+        for j in range(len(QC_OUTPUTS)):
+            for f in modal._EXTREMES_FIELDS:
+                assert getattr(ext[j], f)[i] == getattr(one[j], f)[0], (i, j, f)
+
+
+def test_bracket_bound_is_above_every_value():
+    """The interval bound from the ends' values and slopes and a bound on |q''| lies
+    above the largest of 2001 samples of random damped sinusoids, and no higher than
+    the ends' larger value plus |q''|_max h^2/8."""
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        amp = rng.uniform(0.1, 1.0, 3)
+        omega = rng.uniform(0.2, 12.0, 3)
+        sigma = rng.uniform(0.0, 2.0, 3)
+        phase = rng.uniform(0.0, TWO_PI, 3)
+        a, h = rng.uniform(0.0, 3.0), rng.uniform(0.01, 0.5)
+        lam = -sigma + 1j * omega
+        coef = amp * np.exp(1j * phase)
+
+        def q(t, k=0, lam=lam, coef=coef):
+            return (coef * lam**k * np.exp(np.multiply.outer(t, lam))).sum(axis=-1).real
+
+        m2 = float((amp * np.abs(lam) ** 2 * np.exp(-sigma * a)).sum())
+        t = np.linspace(a, a + h, 2001)
+        bound = modal._taylor_max(*(np.array([x]) for x in (q(a), q(a, 1), q(a + h),
+                                                           q(a + h, 1), m2, h)))[0]
+        top = q(t).max()
+        assert bound >= top - 1e-12
+        assert bound <= max(q(a), q(a + h)) + m2 * h * h / 8 + 1e-12
+
+
+@pytest.mark.parametrize(("r", "zeta"), [(0.8, 0.2), (2.6, 0.4), (11.0, 0.2), (30.0, 0.4)])
+def test_coarse_grids_still_find_every_extreme(monkeypatch, r, zeta):
+    """With 1.2 samples per period the grid misses roots of q' between its samples; the
+    test for a slope that may change sign unseen (and the finer grid it calls for) must
+    still find the exact extremes of the integration (without it, it does not)."""
+    monkeypatch.setattr(modal, "_SAMPLES_PER_PERIOD", 1.2)
+    a, b, c, d, ratio = stacked([(r, zeta)])
+    m = modal.modal_response(a, b, c, d, ratio)
+    ext = modal.outputs_extremes(m, [QC_OUTPUTS.index(OUTPUT[q]) for q in QUANTITIES])
+    ref = reference(r, zeta)
+    for name, e in zip(QUANTITIES, ext, strict=True):
+        scale = float(e.peak[0])
+        pmax, pmin = ref.extremes(name, True)
+        rmax, rmin = ref.extremes(name, False)
+        for got, want in ((e.primary_max, pmax), (e.primary_min, pmin),
+                          (e.residual_max, rmax), (e.residual_min, rmin)):
+            assert abs(float(got[0]) - want) <= 1e-9 * scale, (name, float(got[0]), want)
+
+
+@pytest.mark.parametrize("path", ["suspension_ctrl/engine/modal.py",
+                                  "suspension_ctrl/analysis/quarter_car.py"])
+def test_no_heavy_imports_at_module_level(path):
+    """scipy.linalg, scipy.optimize, scipy.integrate, xarray and pandas are imported
+    inside the functions that need them, not when the module loads."""
+    tree = ast.parse((ROOT / path).read_text())
+    heavy = ("scipy.linalg", "scipy.optimize", "scipy.integrate", "xarray", "pandas")
+    for node in tree.body:
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        assert not any(n == h or n.startswith(h + ".") for n in names for h in heavy), names
+
