@@ -56,6 +56,7 @@ _NEGLIGIBLE = 1e-17
 #: to the sum of the terms' magnitudes.
 _MARGIN = 1e-12
 _MAX_ITER = 12
+_EPS = float(np.finfo(float).eps)
 #: Order of the Taylor polynomials that refine the roots of q'.
 _TAYLOR = 8
 #: Sub-intervals for an interval whose slope may change sign twice between its samples.
@@ -338,10 +339,14 @@ class _Phase:
         lam = self.lam_t[:, items]
         w = self.amp_t[:, items] * np.exp(lam * t)
         out = np.empty((n, items.size))
-        out[0] = w.real.sum(axis=0) + self.const[items]
-        for k in range(1, n):
-            w = w * lam
-            out[k] = w.real.sum(axis=0)
+        for k in range(n):
+            if k:
+                w *= lam
+            row = out[k]
+            np.copyto(row, w[0].real)
+            for j in range(1, w.shape[0]):
+                row += w[j].real
+        out[0] += self.const[items]
         return out
 
     def value(self, items: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -366,23 +371,49 @@ class _Phase:
     def exact_points(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Every output of points ``pts`` at times ``t`` (1-D), shape ``(len(pts), J)``."""
         e = np.exp(self.lam[pts] * t[:, None])
-        return (self.amp[pts] * e[:, None, :]).real.sum(axis=2) + self.coef[pts, :self.n_out, -1]
+        amp = self.amp[pts]
+        out = self.coef[pts, :self.n_out, -1].copy()
+        for k in range(e.shape[1]):
+            out += amp[:, :, k].real * e[:, None, k].real - amp[:, :, k].imag * e[:, None, k].imag
+        return out
 
-    def grid(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-             size: int) -> tuple[np.ndarray, np.ndarray]:
+    def grid(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, size: int,
+             shared: bool = False, bounds: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Values and slopes of every output of points ``pts`` on uniform grids.
 
         The grid of point ``pts[i]`` is ``lo[i] + (hi[i] - lo[i]) k / size``, ``k = 0
         .. size``. Its exponentials are products of two tables, ``exp(lambda (lo + B u
-        h)) exp(lambda v h)`` with ``k = B u + v``, accurate to a few ulps.
+        h)) exp(lambda v h)`` with ``k = B u + v``, accurate to a few ulps. With
+        ``shared``, the points have the same exponents and grids, whose exponentials are
+        then computed once. Without ``bounds``, only the values and slopes.
 
         Returns
         -------
         tuple of ndarray
             Values, then slopes, shape ``(len(pts), 2 J, size + 1)``; and at each
-            sample, ``h^2/8`` times a bound on ``|q''|`` over the intervals beside it,
-            shape ``(len(pts), J, size + 1)``.
+            sample, ``h^2/8`` times a bound on ``|q''|`` over the intervals beside it
+            (plus the rounding allowance), shape ``(len(pts), J, size + 1)``.
         """
+        items = self.items_of(pts)
+        if shared:
+            basis, mag, h = self._basis(pts[:1], lo[:1], hi[:1], size)
+            basis, mag = basis[0], mag[0]
+            h = np.broadcast_to(h, pts.shape)
+        else:
+            basis, mag, h = self._basis(pts, lo, hi, size)
+        vs = np.matmul(self.coef[pts], basis)
+        if not bounds:
+            return vs, None
+        curv = np.concatenate([self.curvature[pts] * (h * h / 8.0)[:, None, None],
+                               self.margin[items][..., None]], axis=2)
+        return vs, np.matmul(curv, mag)
+
+    def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+               size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Real and imaginary parts of the exponentials on the grids (and a row of ones),
+        shape ``(g, 2 K + 1, size + 1)``; the largest ``|exp(lambda t)|`` over the
+        intervals beside each sample (and a row of ones), shape ``(g, K + 1, size +
+        1)``; and the steps ``h``."""
         g = pts.size
         n1 = size + 1
         block = 4 if n1 <= 16 else 8 if n1 <= 64 else 16
@@ -398,14 +429,25 @@ class _Phase:
         basis[:, 0:-1:2] = e.real
         basis[:, 1:-1:2] = e.imag
         basis[:, -1] = 1.0
-        vs = np.matmul(self.coef[pts], basis)
-        # largest |exp(lambda t)| over the intervals beside each sample
         rate = lam.real
         t = lo[:, None, None] + h[:, None, None] * k
         t = np.where(rate <= 0, np.maximum(t - h[:, None, None], lo[:, None, None]),
                      np.minimum(t + h[:, None, None], hi[:, None, None]))
-        mag = np.exp(rate * t)
-        return vs, np.matmul(self.curvature[pts] * (h * h / 8.0)[:, None, None], mag)
+        mag = np.ones((g, n_comp + 1, n1))
+        mag[:, :-1] = np.exp(rate * t)
+        return basis, mag, h
+
+
+def _row_extremes(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Largest and smallest element along the last axis (a loop over short rows)."""
+    if x.shape[-1] > 24:
+        return x.max(axis=-1), x.min(axis=-1)
+    top = x[..., 0].copy()
+    bottom = top.copy()
+    for i in range(1, x.shape[-1]):
+        np.maximum(top, x[..., i], out=top)
+        np.minimum(bottom, x[..., i], out=bottom)
+    return top, bottom
 
 
 def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
@@ -445,14 +487,14 @@ def _may_turn(ph: _Phase, item: np.ndarray, a: np.ndarray, b: np.ndarray, da: np
               db: np.ndarray, noise: np.ndarray) -> np.ndarray:
     """Whether ``q'`` may have a root inside ``[a, b]`` though the grid saw no sign change.
 
-    The exact derivatives at an end give ``q'`` as a polynomial of degree
-    :data:`_TAYLOR` ``- 1`` plus a remainder bounded from the modal magnitudes. If both
+    The exact derivatives at an end give ``q'`` as a polynomial of degree 5 plus a
+    remainder bounded from the modal magnitudes. If both
     end slopes are beyond rounding, ``q'`` keeps above its chord less ``m3 s (h - s)/2``
     with ``m3`` that expansion's bound on ``|q'''|``, so it can reach zero only where
     that parabola does. If an end slope is zero to rounding, ``q'`` keeps the sign of its
     first term beyond rounding wherever that term outweighs the later ones.
     """
-    n_t = _TAYLOR
+    n_t = 6
     h = b - a
     zb = np.abs(db) <= noise
     za = np.abs(da) <= noise
@@ -501,48 +543,84 @@ def _hermite_root(lo: np.ndarray, hi: np.ndarray, qlo: np.ndarray, qhi: np.ndarr
 
 
 def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: np.ndarray,
-            t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            t: np.ndarray, m2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Roots of ``q'`` in brackets ``[lo, hi]`` (slope ``glo`` at ``lo``, of the other
-    sign at ``hi``), from ``t``.
+    sign at ``hi``, ``|q''| <= m2`` there), from ``t``.
 
     At ``t`` the exact derivatives up to order :data:`_TAYLOR` give the Taylor
-    polynomial of ``q'``; Newton's method on it, kept inside the bracket, finds its root
-    ``t + d``. Where ``|lambda|_max |d| <= 0.02`` the polynomial's remainder is far
-    below rounding, so ``t + d`` is the root and the Taylor polynomial of ``q`` gives
-    the value there; elsewhere (a poor start) the expansion is repeated from ``t + d``.
+    polynomial of ``q'``; a Halley step then Newton's method on it, kept inside the
+    bracket, find its root ``t + d``. Where ``|lambda|_max |d| <= 0.02`` the
+    polynomial's remainder is far below rounding, so ``t + d`` is the root and the
+    Taylor polynomial of ``q`` gives the value there; elsewhere (a poor start) the
+    expansion is repeated from ``t + d``.
+
+    The first expansion also tells whether the root is the bracket's only one: it is
+    when ``q''`` keeps its sign over the bracket, that is when ``|q''(t)|`` outweighs
+    the expansion's bound on ``|q''(s) - q''(t)|``.
 
     Returns
     -------
     tuple of ndarray
-        The roots and ``q`` there.
+        The roots, ``q`` there, and whether each is its bracket's only root of ``q'``.
     """
     lo, hi, glo, t = lo.copy(), hi.copy(), glo.copy(), t.copy()
     t_out = np.empty_like(t)
     v_out = np.empty_like(t)
     active = np.arange(t.size)
     fact = np.cumprod(np.concatenate([[1.0], np.arange(1.0, _TAYLOR + 1)]))
+    single = None
     for _ in range(_MAX_ITER):
         a = active
         ta = t[a]
         d = ph.derivs(item[a], ta, _TAYLOR + 1) / fact[:, None]  # Taylor coefficients of q
+        if single is None:
+            # q''(ta + s) - q''(ta) = sum_{k >= 3} k (k - 1) d_k s^(k-2) + remainder
+            w = np.maximum(ta - lo, hi - ta)
+            fast = ph.fastest[item]
+            change = (m2 * (fast * w) ** (_TAYLOR - 1) / fact[_TAYLOR - 1]
+                      + 2.0 * ph.noise[item] * fast)
+            wk = np.ones_like(w)
+            for k in range(3, _TAYLOR + 1):
+                wk = wk * w
+                change += k * (k - 1) * np.abs(d[k]) * wk
+            # or, mode by mode, |exp(lambda s) - 1| <= exp(|lambda| w) - 1
+            it = item[a]
+            speed = ph.speed_t[:, it]
+            with np.errstate(over="ignore", invalid="ignore"):
+                per_mode = (ph.mag_t[:, it] * speed * speed * np.exp(ph.rate_t[:, it] * ta)
+                            * np.expm1(speed * w)).sum(axis=0)
+            change = np.minimum(change, per_mode + 2.0 * ph.noise[it] * fast)
+            single = 2.0 * np.abs(d[2]) > change
+            if not np.all(single):
+                k = np.flatnonzero(~single)
+                single[k] = _one_sign_change(d[:, k], lo[k] - ta[k], hi[k] - ta[k],
+                                             m2[k] * fast[k] ** (_TAYLOR - 1) / fact[_TAYLOR]
+                                             + ph.noise[item[k]])
         # keep the bracket's sign information up to date with the exact slope
         same = np.sign(d[1]) == np.sign(glo[a])
         lo_a = np.where(same, ta, lo[a])
         hi_a = np.where(same, hi[a], ta)
         lo[a], hi[a] = lo_a, hi_a
         glo[a] = np.where(same, d[1], glo[a])
-        # Newton's method on q'(ta + x) = sum_k k d_k x^(k-1)
-        x = np.zeros(a.size)
+        # q'(ta + x) = sum_k c_k x^k: a Halley step from x = 0, then Newton's method
         xlo, xhi = lo_a - ta, hi_a - ta
+        c = d[1:] * np.arange(1.0, _TAYLOR + 1)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            x = -c[0] / (c[1] - c[0] * c[2] / c[1])
+        x = np.clip(np.where(np.isfinite(x), x, 0.0), xlo, xhi)
         for _ in range(8):
-            g = np.zeros(a.size)
+            g = c[-1]
             dg = np.zeros(a.size)
-            for k in range(_TAYLOR, 0, -1):
+            for k in range(_TAYLOR - 2, -1, -1):
                 dg = dg * x + g
-                g = g * x + k * d[k]
+                g = g * x + c[k]
             with np.errstate(divide="ignore", invalid="ignore"):
-                x_new = x - g / dg
-            x = np.where(np.isfinite(x_new), np.clip(x_new, xlo, xhi), x)
+                step = g / dg
+            x_new = np.clip(x - step, xlo, xhi)
+            moved = np.isfinite(x_new) & (x_new != x)
+            x = np.where(moved, x_new, x)
+            if not np.any(moved & (np.abs(step) > 0.25 * _EPS * np.abs(ta + x))):
+                break
         ok = np.abs(x) * ph.fastest[item[a]] <= 0.02
         fin = a[ok]
         xo = x[ok]
@@ -558,20 +636,59 @@ def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: n
     if active.size:
         t_out[active] = t[active]
         v_out[active] = ph.value(item[active], t[active])
-    return t_out, v_out
+    return t_out, v_out, single
+
+
+def _one_sign_change(d: np.ndarray, xlo: np.ndarray, xhi: np.ndarray,
+                     rem: np.ndarray) -> np.ndarray:
+    """Whether ``q'`` changes sign only once over ``[t + xlo, t + xhi]``.
+
+    ``d`` holds the Taylor coefficients of ``q`` at ``t`` (shape ``(_TAYLOR + 1, n)``);
+    ``q'`` is their polynomial's derivative within ``rem |x|^_TAYLOR``. On
+    :data:`_SUBDIVISIONS` sub-intervals the polynomial must be beyond that remainder at
+    every sample, change sign between exactly one pair of them, and keep ``|p''|`` above
+    its variation bound on that pair's sub-interval.
+    """
+    n_s = _SUBDIVISIONS
+    x = xlo[None, :] + (xhi - xlo)[None, :] * np.linspace(0.0, 1.0, n_s + 1)[:, None]
+    g = np.zeros_like(x)
+    for k in range(_TAYLOR, 0, -1):
+        g = g * x + k * d[k]
+    w = np.maximum(-xlo, xhi)
+    clear = np.all(np.abs(g) > rem * w ** _TAYLOR, axis=0)
+    changes = (np.sign(g[1:]) != np.sign(g[:-1])).sum(axis=0)
+    ok = clear & (changes == 1)
+    # and on the sub-interval of the sign change, q'' must keep its sign
+    j = np.argmax(np.sign(g[1:]) != np.sign(g[:-1]), axis=0)
+    cols = np.arange(x.shape[1])
+    a, b = x[j, cols], x[j + 1, cols]
+    c = 0.5 * (a + b)
+    half = 0.5 * (b - a)
+    dd = np.zeros_like(c)
+    for k in range(_TAYLOR, 1, -1):
+        dd = dd * c + k * (k - 1) * d[k]
+    # the third derivative's bound over the sub-interval, from the coefficients
+    p3 = np.zeros_like(c)
+    reach = np.abs(c) + half
+    for k in range(_TAYLOR, 2, -1):
+        p3 = p3 * reach + k * (k - 1) * (k - 2) * np.abs(d[k])
+    return ok & (np.abs(dd) > p3 * half + rem * _TAYLOR * w ** (_TAYLOR - 1))
 
 
 def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
     """Candidate extremes of every item of ``ph`` on windows ``segments``.
 
-    Each segment is ``(pts, lo, hi, samples)``: points, window ``[lo, hi]`` and the
-    wanted number of grid samples, per point; every output of a point shares its grid.
+    Each segment is ``(pts, lo, hi, sizes, model)``: points, window ``[lo, hi]`` and the
+    number of grid intervals, per point, and ``None`` or each point's model (points of
+    one model and size then share their grid, which must start at 0); every output of a
+    point shares its grid.
     Only intervals beside a sample within ``h^2/8 max|q''|`` of the item's largest (or
     smallest) sample can hold its extreme. Of these, candidates are the roots of ``q'``
     in brackets of a sign change whose bound (:func:`_taylor_max`) reaches the best
     sample, grid samples where ``q'`` is zero to rounding, and, where ``q'`` may change
-    sign between two samples unseen by the grid (:func:`_may_turn`), the roots found on
-    a finer grid inside (:func:`_subdivide`). The windows' ends are the caller's.
+    sign between two samples unseen by the grid (:func:`_may_turn`) or a bracket may
+    hold several roots (:func:`_refine`), the roots found on a finer grid inside
+    (:func:`_subdivide`). The windows' ends are the caller's.
 
     Returns
     -------
@@ -583,10 +700,10 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndar
     best_hi = np.full(n_items, -np.inf)
     best_lo = np.full(n_items, np.inf)
     parts = []
-    for pts, lo, hi, samples in segments:
-        if pts.size == 0:
-            continue
-        sizes = _nice(samples)
+    segments = [(p, lo, hi, n, np.full(p.size, -1) if m is None else m)
+                for p, lo, hi, n, m in segments if p.size]
+    if segments:
+        pts, lo, hi, sizes, model = (np.concatenate(x) for x in zip(*segments, strict=True))
         if int(sizes.max()) > _SAMPLE_BUDGET:
             raise SimulationError(
                 f"the exact search needs {int(sizes.max()):,} grid samples for one point "
@@ -594,26 +711,45 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndar
                 "light) or the bump is too long for the model's fastest mode"
             )
         it_all = ph.items_of(pts)
-        for size in np.unique(sizes):
-            size = int(size)
-            sel_all = np.flatnonzero(sizes == size)
+        group = (model + 1) * (int(sizes.max()) + 1) + sizes
+        for key in np.unique(group):
+            sel_all = np.flatnonzero(group == key)
+            size = int(sizes[sel_all[0]])
+            shared = bool(model[sel_all[0]] >= 0)
             step = max(1, _CHUNK_SAMPLES // (size + 1))
             frac = np.linspace(0.0, 1.0, size + 1)
             for k0 in range(0, sel_all.size, step):
                 sel = sel_all[k0:k0 + step]
-                vs, slack = ph.grid(pts[sel], lo[sel], hi[sel], size)
-                val, der = vs[:, :nj], vs[:, nj:]
+                vs, slack = ph.grid(pts[sel], lo[sel], hi[sel], size, shared)
+                val = vs[:, :nj]
                 it = it_all[sel]
-                vmax, vmin = val.max(axis=2), val.min(axis=2)
+                vmax, vmin = _row_extremes(val)
                 best_hi[it] = np.maximum(best_hi[it], vmax)
                 best_lo[it] = np.minimum(best_lo[it], vmin)
-                slack += ph.margin[it][..., None]
                 near = (val >= vmax[..., None] - slack) | (val <= vmin[..., None] + slack)
-                gi, ji, ii = np.nonzero(near[..., :-1] | near[..., 1:])
+                flat = np.flatnonzero(near[..., :-1] | near[..., 1:])
+                # of these, the intervals where q' changes sign or may vanish inside
+                # (with |q'''| <= |lambda|_max max|q''|); flat indices into (g, J, size)
+                row, ii = np.divmod(flat, size)
+                gi = row // nj
+                at = row * (size + 1) + ii  # into (g, J, size + 1)
+                at_vs = at + gi * (nj * (size + 1))  # into (g, 2 J, size + 1)
+                vs_flat = vs.reshape(-1)
+                off = nj * (size + 1)
+                da, db = vs_flat[at_vs + off], vs_flat[at_vs + off + 1]
+                s2 = slack.reshape(-1)[at]
+                item = it.reshape(-1)[row]
+                noise = ph.noise[item]
+                h = ((hi[sel] - lo[sel]) / size)[gi]
+                m3 = s2 * (8.0 / (h * h)) * ph.fastest[item]
+                keep = np.flatnonzero((da * db < 0) | (np.abs(da) <= noise)
+                                      | (np.abs(db) <= noise)
+                                      | _chord_may_vanish(da, db, m3, h, noise))
+                gi, ii, at_vs = gi[keep], ii[keep], at_vs[keep]
                 lo_g, span = lo[sel][gi], (hi[sel] - lo[sel])[gi]
-                parts.append((it[gi, ji], lo_g + span * frac[ii], lo_g + span * frac[ii + 1],
-                              val[gi, ji, ii], val[gi, ji, ii + 1], der[gi, ji, ii],
-                              der[gi, ji, ii + 1], slack[gi, ji, ii]))
+                parts.append((item[keep], lo_g + span * frac[ii], lo_g + span * frac[ii + 1],
+                              vs_flat[at_vs], vs_flat[at_vs + 1], da[keep], db[keep],
+                              s2[keep]))
     if not parts:
         return np.zeros(0, int), np.zeros(0), np.zeros(0)
     item, a, b, qa, qb, da, db, s2 = (np.concatenate(x) for x in zip(*parts, strict=True))
@@ -630,23 +766,30 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndar
     can_min = -_taylor_max(-qa, -da, -qb, -db, m2, h) <= best_lo[item] + marg
     br = sc & np.where(da > 0, can_max, can_min)
     sus = np.flatnonzero(~sc & (can_max | can_min))
-    # first with |q'''| <= |lambda|_max max|q''| (cheap), then with the exact derivatives
-    loose = _chord_may_vanish(da[sus], db[sus], m2[sus] * ph.fastest[item[sus]], h[sus],
-                              noise[sus])
-    sus = sus[loose | zero_a[sus] | zero_b[sus]]
     sus = sus[_may_turn(ph, item[sus], a[sus], b[sus], da[sus], db[sus], noise[sus])]
     brackets = [(item[br], a[br], b[br], da[br],
-                 _hermite_root(a[br], b[br], qa[br], qb[br], da[br], db[br]))]
-    if sus.size:
-        (li, lt), fine = _subdivide(ph, item[sus], a[sus], b[sus])
-        cand_i.append(li)
-        cand_t.append(lt)
-        brackets.append(fine)
-    bi, blo, bhi, bglo, bt = (np.concatenate(x) for x in zip(*brackets, strict=True))
+                 _hermite_root(a[br], b[br], qa[br], qb[br], da[br], db[br]), m2[br])]
+    roots = []
+    # brackets that may hold several roots (and intervals where q' may turn unseen) are
+    # searched again on finer grids
+    again = (item[sus], a[sus], b[sus])
+    for _ in range(4):
+        if again[0].size:
+            (li, lt), fine = _subdivide(ph, *again)
+            cand_i.append(li)
+            cand_t.append(lt)
+            brackets.append((*fine, ph.envelopes(fine[0], fine[1], fine[2], 3)[2]))
+        bi, blo, bhi, bglo, bt, bm2 = (np.concatenate(x) for x in zip(*brackets, strict=True))
+        rt, rv, single = _refine(ph, bi, blo, bhi, bglo, bt, bm2)
+        roots.append((bi, rt, rv))
+        again = (bi[~single], blo[~single], bhi[~single])
+        brackets = []
+        if again[0].size == 0:
+            break
     ci, ct = np.concatenate(cand_i), np.concatenate(cand_t)
     cv = ph.value(ci, ct)
-    rt, rv = _refine(ph, bi, blo, bhi, bglo, bt)
-    return np.concatenate([ci, bi]), np.concatenate([ct, rt]), np.concatenate([cv, rv])
+    ri, rt, rv = (np.concatenate(x) for x in zip(*roots, strict=True))
+    return np.concatenate([ci, ri]), np.concatenate([ct, rt]), np.concatenate([cv, rv])
 
 
 def _subdivide(ph: _Phase, item: np.ndarray, a: np.ndarray,
@@ -666,10 +809,8 @@ def _subdivide(ph: _Phase, item: np.ndarray, a: np.ndarray,
     """
     n_pts, nj = ph.n_points, ph.n_out
     p = ph.item_p[item]
-    key = np.stack([p.astype(float), a, b])
-    _, first, inv = np.unique(key, axis=1, return_index=True, return_inverse=True)
-    inv = inv.ravel()
-    vs, _ = ph.grid(p[first], a[first], b[first], _SUBDIVISIONS)
+    first, inv = _unique_models(np.column_stack([p.astype(float), a, b]))
+    vs, _ = ph.grid(p[first], a[first], b[first], _SUBDIVISIONS, bounds=False)
     jl = item // n_pts
     t = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, _SUBDIVISIONS + 1)
     val, der = vs[inv, jl], vs[inv, nj + jl]
@@ -693,6 +834,12 @@ def _subdivide(ph: _Phase, item: np.ndarray, a: np.ndarray,
         with np.errstate(divide="ignore", invalid="ignore"):
             tl = np.clip(tl - np.where(s2 != 0, s1 / s2, 0.0), t[li, lj], t[li, lj + 2])
     return (np.concatenate([il, item[zi]]), np.concatenate([tl, t[zi, zj]])), brackets
+
+
+def _row_ids(x: np.ndarray) -> np.ndarray:
+    """Number of each row of ``x`` among its distinct rows (equal rows, equal numbers)."""
+    _, ids = _unique_models(x.view(float) if np.iscomplexobj(x) else x)
+    return ids
 
 
 def _best(n_items: int, ci: np.ndarray, ct: np.ndarray,
@@ -721,8 +868,8 @@ def _point_candidates(ph: _Phase, pts: np.ndarray,
     return it.ravel(), np.repeat(t, ph.n_out), v.ravel()
 
 
-def _envelope_cut(ph: _Phase, amp: np.ndarray, sigma: np.ndarray,
-                  known: tuple[np.ndarray, ...], t_max: np.ndarray) -> np.ndarray:
+def _envelope_cut(amp: np.ndarray, sigma: np.ndarray, top: np.ndarray, bottom: np.ndarray,
+                  t_max: np.ndarray) -> np.ndarray:
     """Time after which no item of a free response can beat its known extremes.
 
     After ``S``, ``|q| <= sum_k |N_k| exp(-sigma_k S)``; once that is below both the
@@ -730,14 +877,12 @@ def _envelope_cut(ph: _Phase, amp: np.ndarray, sigma: np.ndarray,
 
     Parameters
     ----------
-    ph : _Phase
-        The free response.
     amp : ndarray, shape (P, J, K)
         ``|N_k|`` of each output.
     sigma : ndarray, shape (P, K)
         Decay rates ``-Re lambda_k`` (>= 0).
-    known : tuple of ndarray
-        Items, times and values already known (exact), shape ``(n,)`` each.
+    top, bottom : ndarray, shape (P, J)
+        Values known to be reached (less and plus their rounding allowance).
     t_max : ndarray, shape (P,)
         Longest window wanted; returned where there is no cut.
 
@@ -746,29 +891,45 @@ def _envelope_cut(ph: _Phase, amp: np.ndarray, sigma: np.ndarray,
     ndarray, shape (P, J)
         The cut for each output (at most ``t_max``).
     """
-    n_pts, nj = ph.n_points, ph.n_out
-    ci, _, cv = known
-    hi = np.full(ph.n_items, -np.inf)
-    lo = np.full(ph.n_items, np.inf)
-    np.maximum.at(hi, ci, cv)
-    np.minimum.at(lo, ci, cv)
-    thr = np.minimum(hi, -lo).reshape(nj, n_pts).T - ph.margin.reshape(nj, n_pts).T
-    total = amp.sum(axis=2)
-    cut = np.broadcast_to(t_max[:, None], (n_pts, nj)).copy()
-    ok = (thr > 0) & np.all(sigma > 0, axis=1)[:, None] & (total > thr)
+    thr = np.minimum(top, -bottom)
+    amps = [np.ascontiguousarray(amp[..., k]) for k in range(amp.shape[2])]
+    sigs = [sigma[:, k, None] for k in range(amp.shape[2])]
+    cut = np.broadcast_to(t_max[:, None], thr.shape)
+    ok = (thr > 0) & np.all(sigma > 0, axis=1)[:, None] & (sum(amps) > thr)
     # ln E(S) is convex and decreasing: Newton's method from S = 0 stays below the root
-    s = np.zeros((n_pts, nj))
+    s = np.zeros(thr.shape)
     log_thr = np.log(np.where(ok, thr, 1.0))
-    for _ in range(12):
-        terms = amp * np.exp(-sigma[:, None, :] * s[..., None])
-        e = terms.sum(axis=2)
-        de = -(terms * sigma[:, None, :]).sum(axis=2)
+    for _ in range(6):
+        terms = [a * np.exp(-g * s) for a, g in zip(amps, sigs, strict=True)]
+        e = sum(terms)
+        de = sum(t * g for t, g in zip(terms, sigs, strict=True))
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = s - np.where(ok, (np.log(e) - log_thr) * e / de, 0.0)
+            s = s + np.where(ok, (np.log(e) - log_thr) * e / de, 0.0)
     s = np.nan_to_num(s, nan=np.inf, posinf=np.inf) * (1.0 + 1e-9) + 1e-12
-    terms = amp * np.exp(-sigma[:, None, :] * s[..., None])
-    ok &= terms.sum(axis=2) <= thr
+    ok &= sum(a * np.exp(-g * s) for a, g in zip(amps, sigs, strict=True)) <= thr
     return np.where(ok, np.minimum(s, cut), cut)
+
+
+def _coarse_extremes(ph: _Phase, span: np.ndarray, size: int,
+                     model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Largest and smallest sample of every item on ``[0, span]`` (``size`` intervals),
+    less and plus the rounding allowance: values the item surely reaches (or passes).
+
+    Points of one ``model`` and ``span`` share their grid. Returns arrays of shape
+    ``(P, J)``.
+    """
+    n_pts = ph.n_points
+    top = np.empty((n_pts, ph.n_out))
+    bottom = np.empty((n_pts, ph.n_out))
+    group = _row_ids(np.column_stack([model.astype(float), span]))
+    for key in np.unique(group):
+        sel = np.flatnonzero(group == key)
+        vs, _ = ph.grid(sel, np.zeros(sel.size), span[sel], size, shared=True, bounds=False)
+        hi, lo = _row_extremes(vs[:, :ph.n_out])
+        marg = ph.margin[ph.items_of(sel)]
+        top[sel] = hi - marg
+        bottom[sel] = lo + marg
+    return top, bottom
 
 
 def _outputs_extremes(m: ModalBumpResponse, js: list[int]) -> list[Extremes]:
@@ -822,8 +983,8 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int]) -> list[Extremes]:
         w_seg = np.maximum(r, np.where(alive, speed, 0.0).max(axis=1))
         sel = np.flatnonzero(hi > lo)
         samples = _SAMPLES_PER_PERIOD * (hi - lo) * w_seg / TWO_PI + 1
-        segments.append((sel, lo[sel], hi[sel], samples[sel]))
-    times = [np.zeros(n), end] + [bounds[:, k] for k in range(1, bounds.shape[1])]
+        segments.append((sel, lo[sel], hi[sel], _nice(samples[sel]), None))
+    times = [np.zeros(n), end, settle]
     cands = [_point_candidates(ph, pts, times), _search(ph, segments)]
     split = items[(settle < end)[item_p]]
     if split.size:
@@ -871,36 +1032,48 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int]) -> list[Extremes]:
     t_sub = np.where(faster, np.maximum(t_sub, 0.0), 0.0)
     t_sub = np.where(ref > 0, t_sub.max(axis=2), tail[:, None])  # (n, J)
     t_sub = np.minimum(np.nan_to_num(t_sub, nan=np.inf, posinf=np.inf), tail[:, None])
-    # the tail: one damped mode, Re(N exp(lambda t)); its stationary points are where
-    # omega t + arg(N lambda) = pi/2 + k pi; the first two after `tail` cover max and
-    # min; each mode's first two after 0 give early bounds for the envelope's cut
-    amp_i = after_amp.transpose(1, 0, 2).reshape(n * nj, -1)
-    closed = []
-    for k, t0 in [(slowest[item_p], tail[item_p])] + [
-            (np.full(n * nj, k), np.zeros(n * nj)) for k in range(n_modes)]:
-        lam_k = lam[item_p, k]
-        nl = amp_i[items, k] * lam_k
-        om = np.abs(lam_k.imag)
+    # early bounds on the extremes, from coarse grids over the first period of the
+    # slowest and of the fastest mode; then the envelope's cut
+    model = _row_ids(lam)
+    top = np.full((n, nj), -np.inf)
+    bottom = np.full((n, nj), np.inf)
+    for w in (speed[pts, slowest], speed.max(axis=1)):
+        t_hi, t_lo = _coarse_extremes(ph, TWO_PI / w, 12, model)
+        top, bottom = np.maximum(top, t_hi), np.minimum(bottom, t_lo)
+    cut = _envelope_cut(amp, sigma, top, bottom, tail)
+    known = [_point_candidates(ph, pts, [np.zeros(n)])]
+    # the tail, where the window reaches it: one damped mode, Re(N exp(lambda t)); its
+    # stationary points are where omega t + arg(N lambda) = pi/2 + k pi, and the first
+    # two after `tail` cover its max and min
+    reach = items[(cut >= tail[:, None]).T.ravel()]
+    if reach.size:
+        p_r = item_p[reach]
+        lam_s = lam[p_r, slowest[p_r]]
+        nl = after_amp.transpose(1, 0, 2).reshape(n * nj, -1)[reach, slowest[p_r]] * lam_s
+        om = np.abs(lam_s.imag)
+        t0 = tail[p_r]
         with np.errstate(divide="ignore", invalid="ignore"):
             first = t0 + np.mod(0.5 * np.pi - np.angle(nl) - om * t0, np.pi) / om
             second = first + np.pi / om
-        for th in (first, second):
-            closed.append(np.nan_to_num(np.where(om > 0, th, t0), nan=0.0, posinf=0.0))
-    ct = np.concatenate(closed)
-    ci = np.tile(items, len(closed))
-    known = [_point_candidates(ph, pts, [np.zeros(n)]), (ci, ct, ph.value(ci, ct))]
-    cut = _envelope_cut(ph, amp, sigma, tuple(np.concatenate(x)
-                                               for x in zip(*known, strict=True)), tail)
-    t_dense = np.minimum(t_sub, cut).max(axis=1)
+        ct = np.concatenate([np.nan_to_num(np.where(om > 0, th, t0), nan=0.0, posinf=0.0)
+                             for th in (first, second)])
+        ci = np.tile(reach, 2)
+        known.append((ci, ct, ph.value(ci, ct)))
     t_end = np.minimum(tail[:, None], cut).max(axis=1)
-    t_dense = np.minimum(t_dense, t_end)
-    segments = []
-    for lo, hi, w in ((np.zeros(n), t_dense, speed.max(axis=1)),
-                      (t_dense, t_end, speed[pts, slowest])):
-        sel = np.flatnonzero((tail > 0) & (hi > lo))
-        samples = _SAMPLES_PER_PERIOD * (hi - lo) * w / TWO_PI + 1
-        segments.append((sel, lo[sel], hi[sel], samples[sel]))
-    known.append(_point_candidates(ph, pts, [t_dense, t_end]))
+    t_dense = np.minimum(np.minimum(t_sub, cut).max(axis=1), t_end)
+    # dense samples: a step fixed by the model's fastest mode, so that the points of one
+    # model share their grids' exponentials; the window is rounded up to whole steps
+    h_dense = TWO_PI / (_SAMPLES_PER_PERIOD * speed.max(axis=1))
+    sizes = _nice(np.ceil(t_dense / h_dense))
+    dense = (tail > 0) & (t_dense > 0)
+    t_dense = np.where(dense, sizes * h_dense, 0.0)
+    t_end = np.maximum(t_end, t_dense)
+    sel = np.flatnonzero(dense)
+    segments = [(sel, np.zeros(sel.size), t_dense[sel], sizes[sel], model[sel])]
+    samples = _SAMPLES_PER_PERIOD * (t_end - t_dense) * speed[pts, slowest] / TWO_PI + 1
+    sel = np.flatnonzero((tail > 0) & (t_end > t_dense))
+    segments.append((sel, t_dense[sel], t_end[sel], _nice(samples[sel]), None))
+    known.append(_point_candidates(ph, pts, [t_end]))
     known.append(_search(ph, segments))
     rmax, trmax, rmin, trmin = _best(n * nj, *(np.concatenate(x)
                                                for x in zip(*known, strict=True)))
