@@ -203,7 +203,9 @@ def quarter_car_spectrum(
              "relative_displacement": "(xs - xu)/hb", "displacement": "xs/hb",
              "tyre_force": "kt (y - xu)/(kt hb)"}
     dims = ("ratio", "zeta")
-    all_ext = modal.outputs_extremes(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()])
+    # only the tyre force's least value is wanted signed; of the others, max |q|
+    all_ext = modal.outputs_peaks(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()],
+                                  [name == "tyre_force" for name in SPECTRUM_OUTPUTS])
     for (name, _), ext in zip(SPECTRUM_OUTPUTS.items(), all_ext, strict=True):
         at = {"units": units[name]}
         data[f"peak_{name}"] = (dims, ext.peak.reshape(shape), {**at, "long_name": f"peak {name}"})

@@ -583,14 +583,17 @@ def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: n
             for k in range(3, _TAYLOR + 1):
                 wk = wk * w
                 change += k * (k - 1) * np.abs(d[k]) * wk
-            # or, mode by mode, |exp(lambda s) - 1| <= exp(|lambda| w) - 1
-            it = item[a]
-            speed = ph.speed_t[:, it]
-            with np.errstate(over="ignore", invalid="ignore"):
-                per_mode = (ph.mag_t[:, it] * speed * speed * np.exp(ph.rate_t[:, it] * ta)
-                            * np.expm1(speed * w)).sum(axis=0)
-            change = np.minimum(change, per_mode + 2.0 * ph.noise[it] * fast)
             single = 2.0 * np.abs(d[2]) > change
+            if not np.all(single):
+                # or, mode by mode, |exp(lambda s) - 1| <= exp(|lambda| w) - 1
+                k = np.flatnonzero(~single)
+                it = item[k]
+                speed = ph.speed_t[:, it]
+                with np.errstate(over="ignore", invalid="ignore"):
+                    per_mode = (ph.mag_t[:, it] * speed * speed
+                                * np.exp(ph.rate_t[:, it] * ta[k])
+                                * np.expm1(speed * w[k])).sum(axis=0)
+                single[k] = 2.0 * np.abs(d[2, k]) > per_mode + 2.0 * ph.noise[it] * fast[k]
             if not np.all(single):
                 k = np.flatnonzero(~single)
                 single[k] = _one_sign_change(d[:, k], lo[k] - ta[k], hi[k] - ta[k],
@@ -608,20 +611,20 @@ def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: n
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             x = -c[0] / (c[1] - c[0] * c[2] / c[1])
         x = np.clip(np.where(np.isfinite(x), x, 0.0), xlo, xhi)
-        for _ in range(8):
+        # the Halley step is within (|lambda| x)^2 relative of the root where |lambda| x is
+        # small: two Newton steps then reach rounding
+        for _ in range(2):
             g = c[-1]
             dg = np.zeros(a.size)
             for k in range(_TAYLOR - 2, -1, -1):
                 dg = dg * x + g
                 g = g * x + c[k]
             with np.errstate(divide="ignore", invalid="ignore"):
-                step = g / dg
-            x_new = np.clip(x - step, xlo, xhi)
-            moved = np.isfinite(x_new) & (x_new != x)
-            x = np.where(moved, x_new, x)
-            if not np.any(moved & (np.abs(step) > 0.25 * _EPS * np.abs(ta + x))):
-                break
-        ok = np.abs(x) * ph.fastest[item[a]] <= 0.02
+                x_new = np.clip(x - g / dg, xlo, xhi)
+            x_new = np.where(np.isfinite(x_new), x_new, x)
+            moved, x = np.abs(x_new - x), x_new
+        ok = ((np.abs(x) * ph.fastest[item[a]] <= 0.02)
+              & (moved <= 4.0 * _EPS * np.maximum(np.abs(ta + x), 1e-300)))
         fin = a[ok]
         xo = x[ok]
         v = np.zeros(xo.size)
@@ -675,7 +678,8 @@ def _one_sign_change(d: np.ndarray, xlo: np.ndarray, xhi: np.ndarray,
     return ok & (np.abs(dd) > p3 * half + rem * _TAYLOR * w ** (_TAYLOR - 1))
 
 
-def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
+def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]],
+            magnitude: np.ndarray) -> tuple[np.ndarray, ...]:
     """Candidate extremes of every item of ``ph`` on windows ``segments``.
 
     Each segment is ``(pts, lo, hi, sizes, model)``: points, window ``[lo, hi]`` and the
@@ -688,7 +692,9 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndar
     sample, grid samples where ``q'`` is zero to rounding, and, where ``q'`` may change
     sign between two samples unseen by the grid (:func:`_may_turn`) or a bracket may
     hold several roots (:func:`_refine`), the roots found on a finer grid inside
-    (:func:`_subdivide`). The windows' ends are the caller's.
+    (:func:`_subdivide`). The windows' ends are the caller's. For items with
+    ``magnitude`` (shape ``(J P,)``) only ``max |q|`` is wanted: a bracket must then
+    reach the largest magnitude, whichever its sign.
 
     Returns
     -------
@@ -726,6 +732,10 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndar
                 vmax, vmin = _row_extremes(val)
                 best_hi[it] = np.maximum(best_hi[it], vmax)
                 best_lo[it] = np.minimum(best_lo[it], vmin)
+                size_max = np.maximum(vmax, -vmin)
+                mag = magnitude[it]
+                vmax = np.where(mag, size_max, vmax)
+                vmin = np.where(mag, -size_max, vmin)
                 near = (val >= vmax[..., None] - slack) | (val <= vmin[..., None] + slack)
                 flat = np.flatnonzero(near[..., :-1] | near[..., 1:])
                 # of these, the intervals where q' changes sign or may vanish inside
@@ -762,6 +772,9 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]]) -> tuple[np.ndar
     with np.errstate(divide="ignore", invalid="ignore"):
         m2 = np.nan_to_num(s2 * 8.0 / (h * h))
     marg = ph.margin[item]
+    size_max = np.maximum(best_hi, -best_lo)
+    best_hi = np.where(magnitude, size_max, best_hi)
+    best_lo = np.where(magnitude, -size_max, best_lo)
     can_max = _taylor_max(qa, da, qb, db, m2, h) >= best_hi[item] - marg
     can_min = -_taylor_max(-qa, -da, -qb, -db, m2, h) <= best_lo[item] + marg
     br = sc & np.where(da > 0, can_max, can_min)
@@ -869,11 +882,12 @@ def _point_candidates(ph: _Phase, pts: np.ndarray,
 
 
 def _envelope_cut(amp: np.ndarray, sigma: np.ndarray, top: np.ndarray, bottom: np.ndarray,
-                  t_max: np.ndarray) -> np.ndarray:
+                  t_max: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
     """Time after which no item of a free response can beat its known extremes.
 
     After ``S``, ``|q| <= sum_k |N_k| exp(-sigma_k S)``; once that is below both the
-    largest known value and minus the smallest, neither extreme can lie later.
+    largest known value and minus the smallest (or, for an item with ``magnitude``, the
+    larger of them), neither extreme (or ``max |q|``) can lie later.
 
     Parameters
     ----------
@@ -885,13 +899,15 @@ def _envelope_cut(amp: np.ndarray, sigma: np.ndarray, top: np.ndarray, bottom: n
         Values known to be reached (less and plus their rounding allowance).
     t_max : ndarray, shape (P,)
         Longest window wanted; returned where there is no cut.
+    magnitude : ndarray, shape (P, J)
+        Whether only ``max |q|`` is wanted.
 
     Returns
     -------
     ndarray, shape (P, J)
         The cut for each output (at most ``t_max``).
     """
-    thr = np.minimum(top, -bottom)
+    thr = np.where(magnitude, np.maximum(top, -bottom), np.minimum(top, -bottom))
     amps = [np.ascontiguousarray(amp[..., k]) for k in range(amp.shape[2])]
     sigs = [sigma[:, k, None] for k in range(amp.shape[2])]
     cut = np.broadcast_to(t_max[:, None], thr.shape)
@@ -932,9 +948,11 @@ def _coarse_extremes(ph: _Phase, span: np.ndarray, size: int,
     return top, bottom
 
 
-def _outputs_extremes(m: ModalBumpResponse, js: list[int]) -> list[Extremes]:
+def _outputs_extremes(m: ModalBumpResponse, js: list[int],
+                      magnitude: np.ndarray) -> list[Extremes]:
     """:func:`outputs_extremes` for points that all have ``m.lam.shape[1]`` modes."""
     n, nj = m.ratio.size, len(js)
+    mag_items = np.repeat(np.asarray(magnitude, bool), n)
     end = m.end
     lam = m.lam
     sigma = -lam.real
@@ -985,7 +1003,7 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int]) -> list[Extremes]:
         samples = _SAMPLES_PER_PERIOD * (hi - lo) * w_seg / TWO_PI + 1
         segments.append((sel, lo[sel], hi[sel], _nice(samples[sel]), None))
     times = [np.zeros(n), end, settle]
-    cands = [_point_candidates(ph, pts, times), _search(ph, segments)]
+    cands = [_point_candidates(ph, pts, times), _search(ph, segments, mag_items)]
     split = items[(settle < end)[item_p]]
     if split.size:
         # the steady sinusoid q0 + Re(F exp(i r t)): extremes where r t + arg F = k pi
@@ -1040,7 +1058,8 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int]) -> list[Extremes]:
     for w in (speed[pts, slowest], speed.max(axis=1)):
         t_hi, t_lo = _coarse_extremes(ph, TWO_PI / w, 12, model)
         top, bottom = np.maximum(top, t_hi), np.minimum(bottom, t_lo)
-    cut = _envelope_cut(amp, sigma, top, bottom, tail)
+    cut = _envelope_cut(amp, sigma, top, bottom, tail,
+                        np.broadcast_to(np.asarray(magnitude, bool), (n, nj)))
     known = [_point_candidates(ph, pts, [np.zeros(n)])]
     # the tail, where the window reaches it: one damped mode, Re(N exp(lambda t)); its
     # stationary points are where omega t + arg(N lambda) = pi/2 + k pi, and the first
@@ -1074,7 +1093,7 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int]) -> list[Extremes]:
     sel = np.flatnonzero((tail > 0) & (t_end > t_dense))
     segments.append((sel, t_dense[sel], t_end[sel], _nice(samples[sel]), None))
     known.append(_point_candidates(ph, pts, [t_end]))
-    known.append(_search(ph, segments))
+    known.append(_search(ph, segments, mag_items))
     rmax, trmax, rmin, trmin = _best(n * nj, *(np.concatenate(x)
                                                for x in zip(*known, strict=True)))
     und = any_undamped.T.ravel()  # item order: output-major
@@ -1114,16 +1133,21 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[Extremes]:
     searched with their own modes only (without the padding of points with fewer
     modes), so a point's extremes do not depend on the other points.
     """
-    js = [int(j) for j in js]
+    return _extremes_by_mode_count(m, [int(j) for j in js], np.zeros(len(js), bool))
+
+
+def _extremes_by_mode_count(m: ModalBumpResponse, js: list[int],
+                            magnitude: np.ndarray) -> list[Extremes]:
+    """:func:`_outputs_extremes` on the points of each number of modes."""
     n_modes = m.lam.shape[1] - _trailing_padding(m)
     if np.all(n_modes == m.lam.shape[1]):
-        return _outputs_extremes(m, js)
+        return _outputs_extremes(m, js, magnitude)
     fields = [np.empty((len(js), m.ratio.size)) for _ in range(8)]
     for k in np.unique(n_modes):
         sel = np.flatnonzero(n_modes == k)
         sub = ModalBumpResponse(m.ratio[sel], m.lam[sel, :k], m.q0[sel], m.forced[sel],
                                 m.during[sel][:, :, :k], m.after[sel][:, :, :k])
-        for jl, ext in enumerate(_outputs_extremes(sub, js)):
+        for jl, ext in enumerate(_outputs_extremes(sub, js, magnitude)):
             for f, name in zip(fields, _EXTREMES_FIELDS, strict=True):
                 f[jl, sel] = getattr(ext, name)
     return [Extremes(*(f[jl] for f in fields)) for jl in range(len(js))]
@@ -1131,6 +1155,20 @@ def outputs_extremes(m: ModalBumpResponse, js: Sequence[int]) -> list[Extremes]:
 
 _EXTREMES_FIELDS = ("primary_max", "primary_max_time", "primary_min", "primary_min_time",
                     "residual_max", "residual_max_time", "residual_min", "residual_min_time")
+
+
+def outputs_peaks(m: ModalBumpResponse, js: Sequence[int],
+                  signed: Sequence[bool]) -> list[Extremes]:
+    """Like :func:`outputs_extremes`, but for outputs whose ``signed`` is false only the
+    largest magnitude of each phase is searched.
+
+    For those outputs the returned :class:`Extremes` hold the exact ``primary``,
+    ``residual`` and ``peak`` (``max |q|``) and their times; of each phase's max and min
+    only the one of larger magnitude is its extreme, the other is just a value taken.
+    Outputs whose ``signed`` is true get their exact signed extremes.
+    """
+    return _extremes_by_mode_count(m, [int(j) for j in js],
+                                   ~np.asarray(list(signed), bool))
 
 
 def output_extremes(m: ModalBumpResponse, j: int) -> Extremes:
