@@ -168,7 +168,9 @@ def quarter_car_kernel(ratio: np.ndarray, zeta: np.ndarray, mass_ratio: float,
     m = modal.modal_response(a[iz], b[iz], c[iz], d[iz], ratio)
     to_tau = ratio / modal.TWO_PI
     out = {}
-    exts = modal.outputs_extremes(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()])
+    # only the tyre force's least value is wanted signed; of the others, max |q|
+    exts = modal.outputs_peaks(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()],
+                               [name == "tyre_force" for name in SPECTRUM_OUTPUTS])
     for name, ext in zip(SPECTRUM_OUTPUTS, exts, strict=True):
         out[f"peak_{name}"] = ext.peak
         out[f"primary_{name}"] = ext.primary
