@@ -63,6 +63,7 @@ R_MIN, R_MAX = 0.3, 100.0
 RESIDUAL_DECAY = 1e-3
 FR_TOL = 1e-3  # competitor's target on the peak sprung acceleration
 GOAL_SPEEDUP, GOAL_ERROR = 300.0, 1e-9
+GOAL_US_PER_POINT = 20.0  # cost of the exact spectrum per point (best of 3 calls)
 #: Convergence-study points (r, zeta) and the steps-per-shortest-period candidates.
 CONV_R = (0.3, 1.0, 3.0, 6.0, 10.0, 20.0, 30.0, 100.0)
 CONV_ZETA = ZETAS
@@ -460,12 +461,17 @@ def main() -> int:
     print(f"errors measured on {ref_idx.size} (exact) and {fr_idx.size} (forced_response) points")
     print("=" * width)
     ok_speed, ok_err = ratio >= GOAL_SPEEDUP, we <= GOAL_ERROR
+    ok_cost = us_exact <= GOAL_US_PER_POINT
+    print(
+        f"exact {us_exact:.1f} us/pt (target <= {GOAL_US_PER_POINT:g} us):"
+        f" {'MET' if ok_cost else 'NOT MET'}"
+    )
     print(
         f"goal: >= {GOAL_SPEEDUP:.0f}x cheaper per point: {'MET' if ok_speed else 'NOT MET'}"
         f" ({ratio:.0f}x); rel. error <= {GOAL_ERROR:g}: {'MET' if ok_err else 'NOT MET'}"
         f" (worst {we:.2e})"
     )
-    print(f"GOAL {'MET' if ok_speed and ok_err else 'NOT MET'}")
+    print(f"GOAL {'MET' if ok_speed and ok_err and ok_cost else 'NOT MET'}")
     print(f"total benchmark time {time.perf_counter() - t_start:.1f} s")
     return 0
 

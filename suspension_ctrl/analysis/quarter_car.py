@@ -193,24 +193,32 @@ def quarter_car_spectrum(
     mr = v.positive_scalar("mass_ratio", mass_ratio)
     kr = v.positive_scalar("stiffness_ratio", stiffness_ratio)
     a, b, c, d = normalised_matrices(z, mr, kr)
-    rr, iz = np.meshgrid(r, np.arange(z.size), indexing="ij")
+    # the spectrum's outputs only; points zeta-major, so that each car's points are
+    # consecutive
+    rows = [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()]
+    c, d = c[:, rows], d[:, rows]
+    iz, rr = np.meshgrid(np.arange(z.size), r, indexing="ij")
     rf, izf = rr.ravel(), iz.ravel()
     m = modal.modal_response(a[izf], b[izf], c[izf], d[izf], rf)
-    shape = rr.shape
+    shape = (z.size, r.size)
     data = {}
     to_tau = rf / modal.TWO_PI
     units = {"acceleration": "xs''/(wn1^2 hb)", "unsprung_acceleration": "xu''/(wn1^2 hb)",
              "relative_displacement": "(xs - xu)/hb", "displacement": "xs/hb",
              "tyre_force": "kt (y - xu)/(kt hb)"}
     dims = ("ratio", "zeta")
+
+    def grid(x: np.ndarray) -> np.ndarray:
+        return x.reshape(shape).T
+
     # only the tyre force's least value is wanted signed; of the others, max |q|
-    all_ext = modal.outputs_peaks(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()],
+    all_ext = modal.outputs_peaks(m, range(len(rows)),
                                   [name == "tyre_force" for name in SPECTRUM_OUTPUTS])
     for (name, _), ext in zip(SPECTRUM_OUTPUTS.items(), all_ext, strict=True):
         at = {"units": units[name]}
-        data[f"peak_{name}"] = (dims, ext.peak.reshape(shape), {**at, "long_name": f"peak {name}"})
-        data[f"primary_{name}"] = (dims, ext.primary.reshape(shape), at)
-        data[f"residual_{name}"] = (dims, ext.residual.reshape(shape), at)
+        data[f"peak_{name}"] = (dims, grid(ext.peak), {**at, "long_name": f"peak {name}"})
+        data[f"primary_{name}"] = (dims, grid(ext.primary), at)
+        data[f"residual_{name}"] = (dims, grid(ext.residual), at)
         for key, t in (("peak_time", ext.peak_time), ("primary_time", None),
                        ("residual_time", None)):
             if t is None:
@@ -219,10 +227,10 @@ def quarter_car_spectrum(
                 mn = getattr(ext, f"{which}_min")
                 t = np.where(np.abs(mx) >= np.abs(mn), getattr(ext, f"{which}_max_time"),
                              getattr(ext, f"{which}_min_time"))
-            data[f"{key}_{name}"] = (dims, (t * to_tau).reshape(shape), {"units": "t/tp"})
+            data[f"{key}_{name}"] = (dims, grid(t * to_tau), {"units": "t/tp"})
         if name == "tyre_force":
             data["min_tyre_force"] = (
-                dims, np.minimum(ext.primary_min, ext.residual_min).reshape(shape),
+                dims, grid(np.minimum(ext.primary_min, ext.residual_min)),
                 {"units": units[name]},
             )
     ds = xr.Dataset(

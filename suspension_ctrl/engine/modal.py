@@ -113,10 +113,13 @@ def _inputs(m: int, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _mv(mat: np.ndarray, vec: np.ndarray) -> np.ndarray:
     """Stacked matrix-vector products ``mat @ vec`` (``(..., i, j)`` by ``(..., j)``).
 
-    Summed along the last axis, so that every product is rounded the same way whatever
+    Summed term by term in order, so that every product is rounded the same way whatever
     the number of stacked points.
     """
-    return (mat * vec[..., None, :]).sum(axis=-1)
+    out = mat[..., 0] * vec[..., None, 0]
+    for j in range(1, mat.shape[-1]):
+        out += mat[..., j] * vec[..., None, j]
+    return out
 
 
 def _mm(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -140,8 +143,10 @@ def _unique_models(*mats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     flat = np.concatenate([np.asarray(x, float).reshape(p, -1) for x in mats], axis=1)
     if p == 1 or np.all(flat == flat[:1]):
         return np.zeros(1, int), np.zeros(p, int)
-    weights = np.random.default_rng(0).uniform(1.0, 2.0, flat.shape[1])
-    key = (np.nan_to_num(flat) * weights).sum(axis=1)
+    # rows are grouped by a weighted sum, then checked equal to their group's first (a
+    # group split in two only repeats a decomposition)
+    weights = 1.0 + np.mod(np.arange(1, flat.shape[1] + 1) * 0.6180339887498949, 1.0)
+    key = np.nan_to_num(flat) @ weights
     _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
     if np.array_equal(flat[first[inverse]], flat, equal_nan=True):
         return first, inverse
@@ -222,29 +227,29 @@ def modal_response(
     x0_u = -np.linalg.solve(au, 0.5 * bu[:, :, :1])[..., 0]
     q0_u = _mv(cu, x0_u) + 0.5 * du[:, :, 0]
     cv_u = _mm(cu.astype(complex), vec_u)
-    x0, vec, vinv, cv = x0_u[inv], vec_u[inv], vinv_u[inv], cv_u[inv]
+    # one mode of each conjugate pair, its amplitude doubled (see _fold_plan)
+    idx_u, weight_u = _fold_plan(lam_u)
+    cv_f = (np.take_along_axis(cv_u, idx_u[:, None, :], axis=2) * weight_u[:, None, :])[inv]
+    lam_k = np.where(weight_u > 0, np.take_along_axis(lam_u, idx_u, axis=1), -1.0)[inv]
+    idx = idx_u[inv]
+    x0, vec, vinv = x0_u[inv], vec_u[inv], vinv_u[inv]
     # per point: the sinusoidal part
     shift = 1j * r[:, None, None] * np.eye(n) - a
     try:
-        x1 = np.linalg.solve(shift, _mv(b.astype(complex), u1)[..., None])[..., 0]
+        x1 = np.linalg.solve(shift, _mv(b, u1)[..., None])[..., 0]
     except np.linalg.LinAlgError:
         raise SimulationError(
             "singular system at the bump's frequency: no modal form; use expm_response"
         ) from None
-    forced = _mv(c.astype(complex), x1) + _mv(d.astype(complex), u1)
+    forced = _mv(c, x1) + _mv(d, u1)
     # free part brings the state to rest at theta = 0
     coef = _mv(vinv, -(x0 + x1.real))
-    during = cv * coef[:, None, :]
+    during = cv_f * np.take_along_axis(coef, idx, axis=1)[:, None, :]
     # state at the bump's end: particular + free
     th_end = TWO_PI / r
     e_end = np.exp(lam * th_end[:, None])
     x_end = x0 + (x1 * np.exp(1j * r * th_end)[:, None]).real + _mv(vec, coef * e_end).real
-    after = cv * _mv(vinv, x_end.astype(complex))[:, None, :]
-    idx, weight = _fold_plan(lam_u)
-    idx, weight = idx[inv], weight[inv]
-    lam_k = np.where(weight > 0, np.take_along_axis(lam, idx, axis=1), -1.0)
-    during = np.take_along_axis(during, idx[:, None, :], axis=2) * weight[:, None, :]
-    after = np.take_along_axis(after, idx[:, None, :], axis=2) * weight[:, None, :]
+    after = cv_f * np.take_along_axis(_mv(vinv, x_end), idx, axis=1)[:, None, :]
     return ModalBumpResponse(r, lam_k, q0_u[inv], forced, during, after)
 
 
@@ -299,7 +304,7 @@ class _Phase:
         self.lam = np.ascontiguousarray(lam)
         self.item_p = np.tile(np.arange(n_pts), n_out)
         self.amp_t = np.ascontiguousarray(amp.transpose(2, 1, 0).reshape(n_comp, -1))
-        self.lam_t = np.ascontiguousarray(self.lam.T[:, self.item_p])
+        self.lam_t = np.tile(self.lam.T, n_out)
         self.mag_t = np.abs(self.amp_t)
         self.speed_t = np.abs(self.lam_t)
         self.rate_t = np.ascontiguousarray(self.lam_t.real)
@@ -308,15 +313,17 @@ class _Phase:
         self.margin = _MARGIN * (self.mag_t.sum(axis=0) + np.abs(self.const)) + 1e-300
         self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
         self.curvature = np.abs(amp) * np.abs(self.lam[:, None, :]) ** 2  # (P, J, K)
-        # grid coefficients per point: rows (values, slopes) x (Re, Im) per component, 1
-        coef = np.zeros((n_pts, 2 * n_out, 2 * n_comp + 1))
-        slope = amp * self.lam[:, None, :]
-        coef[:, :n_out, 0:-1:2] = amp.real
-        coef[:, :n_out, 1:-1:2] = -amp.imag
-        coef[:, n_out:, 0:-1:2] = slope.real
-        coef[:, n_out:, 1:-1:2] = -slope.imag
-        coef[:, :n_out, -1] = const
-        self.coef = coef
+        # grid coefficients per point: rows (values, slopes, curvature bounds) x columns
+        # (Re, Im per component, magnitude per component, 1); see grid
+        zeros = np.zeros((n_pts, n_out, n_comp))
+        value = np.concatenate([np.conj(amp)[..., None].view(float).reshape(n_pts, n_out, -1),
+                                zeros, const[..., None]], axis=2)
+        slope = np.conj(amp * self.lam[:, None, :])[..., None].view(float)
+        slope = np.concatenate([slope.reshape(n_pts, n_out, -1), zeros,
+                                np.zeros((n_pts, n_out, 1))], axis=2)
+        bound = np.concatenate([zeros, zeros, self.curvature,
+                                self.margin.reshape(n_out, n_pts).T[..., None]], axis=2)
+        self.coef = np.concatenate([value, slope, bound], axis=1)
         self.amp = amp
 
     @property
@@ -336,8 +343,8 @@ class _Phase:
         ndarray
             Shape ``(n, len(items))``, in the outputs' units per ``theta**k``.
         """
-        lam = self.lam_t[:, items]
-        w = self.amp_t[:, items] * np.exp(lam * t)
+        lam = np.take(self.lam_t, items, axis=1)
+        w = np.take(self.amp_t, items, axis=1) * np.exp(lam * t)
         out = np.empty((n, items.size))
         for k in range(n):
             if k:
@@ -358,9 +365,9 @@ class _Phase:
 
         ``sum_j |amp_j| |lambda_j|^k max|exp(lambda_j t)|``, shape ``(n, len(items))``.
         """
-        rate = self.rate_t[:, items]
-        speed = self.speed_t[:, items]
-        w = self.mag_t[:, items] * np.exp(rate * np.where(rate <= 0, a, b))
+        rate = np.take(self.rate_t, items, axis=1)
+        speed = np.take(self.speed_t, items, axis=1)
+        w = np.take(self.mag_t, items, axis=1) * np.exp(rate * np.where(rate <= 0, a, b))
         out = np.empty((n, items.size))
         out[0] = w.sum(axis=0)
         for k in range(1, n):
@@ -383,59 +390,80 @@ class _Phase:
 
         The grid of point ``pts[i]`` is ``lo[i] + (hi[i] - lo[i]) k / size``, ``k = 0
         .. size``. Its exponentials are products of two tables, ``exp(lambda (lo + B u
-        h)) exp(lambda v h)`` with ``k = B u + v``, accurate to a few ulps. With
-        ``shared``, the points have the same exponents and grids, whose exponentials are
-        then computed once. Without ``bounds``, only the values and slopes.
+        h)) exp(lambda v h)`` with ``k = B u + v``, each a running product of a few
+        factors (accurate to some ten ulps). With ``shared``, the points have the same
+        exponents and grids, whose exponentials are then computed once. Without
+        ``bounds``, only the values and slopes.
+
+        The bound comes from the same matrix product: ``sum_k |amp_k| |lambda_k|^2
+        |exp(lambda_k t)|`` at the samples, taken at the earlier neighbour where every
+        component decays (the sum then decreases) and as the sum of both neighbours'
+        otherwise.
 
         Returns
         -------
         tuple of ndarray
-            Values, then slopes, shape ``(len(pts), 2 J, size + 1)``; and at each
-            sample, ``h^2/8`` times a bound on ``|q''|`` over the intervals beside it
-            (plus the rounding allowance), shape ``(len(pts), J, size + 1)``.
+            Values, then slopes (then, where bounded, the bounds at the samples themselves),
+            shape ``(len(pts), 2 J, size + 1)`` (``3 J``); and at each sample, ``h^2/8``
+            times a bound on ``|q''|`` over the intervals beside it (plus the rounding
+            allowance), shape ``(len(pts), J, size + 1)``.
         """
-        items = self.items_of(pts)
+        nj = self.n_out
         if shared:
-            basis, mag, h = self._basis(pts[:1], lo[:1], hi[:1], size)
-            basis, mag = basis[0], mag[0]
+            basis, h = self._basis(pts[:1], lo[:1], hi[:1], size)
+            basis = basis[0]
             h = np.broadcast_to(h, pts.shape)
         else:
-            basis, mag, h = self._basis(pts, lo, hi, size)
-        vs = np.matmul(self.coef[pts], basis)
+            basis, h = self._basis(pts, lo, hi, size)
+        coef = np.take(self.coef, pts, axis=0)
         if not bounds:
-            return vs, None
-        curv = np.concatenate([self.curvature[pts] * (h * h / 8.0)[:, None, None],
-                               self.margin[items][..., None]], axis=2)
-        return vs, np.matmul(curv, mag)
+            return np.matmul(coef[:, :2 * nj], basis), None
+        n_comp = self.lam.shape[1]
+        if shared:
+            basis = basis.copy()
+            basis[2 * n_comp:-1] *= h[0] * h[0] / 8.0
+        else:
+            basis[:, 2 * n_comp:-1] *= (h * h / 8.0)[:, None, None]
+        vs = np.matmul(coef, basis)
+        plain = vs[:, 2 * nj:]
+        slack = np.empty_like(plain)
+        slack[:, :, 0] = plain[:, :, 0]
+        slack[:, :, 1:] = plain[:, :, :-1]
+        grow = np.flatnonzero((self.lam[pts].real > 0).any(axis=1))
+        if grow.size:
+            slack[grow, :, :-1] += plain[grow, :, 1:]
+            slack[grow, :, -1] += plain[grow, :, -1]
+        return vs, slack
 
     def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-               size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Real and imaginary parts of the exponentials on the grids (and a row of ones),
-        shape ``(g, 2 K + 1, size + 1)``; the largest ``|exp(lambda t)|`` over the
-        intervals beside each sample (and a row of ones), shape ``(g, K + 1, size +
-        1)``; and the steps ``h``."""
+               size: int) -> tuple[np.ndarray, np.ndarray]:
+        """Real and imaginary parts of the exponentials on the grids, their magnitudes
+        and a row of ones, shape ``(g, 3 K + 1, size + 1)``; and the steps ``h``."""
         g = pts.size
         n1 = size + 1
         block = 4 if n1 <= 16 else 8 if n1 <= 64 else 16
         nu = -(-n1 // block)
         h = (hi - lo) / size
-        lam = self.lam[pts][:, :, None]
-        zv = np.exp(lam * (h[:, None, None] * np.arange(block)))
-        zu = np.exp(lam * (lo[:, None, None] + (block * h)[:, None, None] * np.arange(nu)))
-        k = np.arange(n1)
-        e = zu[:, :, k // block] * zv[:, :, k % block]
-        n_comp = e.shape[1]
-        basis = np.empty((g, 2 * n_comp + 1, n1))
-        basis[:, 0:-1:2] = e.real
-        basis[:, 1:-1:2] = e.imag
+        lam = self.lam[pts]
+        n_comp = lam.shape[1]
+        # exp(lambda v h), v < block, and exp(lambda (lo + block h u)), u < nu, as running
+        # products (a few ulps over these short runs)
+        zv = np.empty((g, n_comp, block), complex)
+        zv[:, :, 0] = 1.0
+        zv[:, :, 1:] = np.exp(lam * h[:, None])[:, :, None]
+        np.cumprod(zv, axis=2, out=zv)
+        zu = np.empty((g, n_comp, nu), complex)
+        zu[:, :, 0] = np.exp(lam * lo[:, None])
+        zu[:, :, 1:] = (zv[:, :, -1] * zv[:, :, 1])[:, :, None]
+        np.cumprod(zu, axis=2, out=zu)
+        e = (zu[:, :, :, None] * zv[:, :, None, :]).reshape(g, n_comp, nu * block)[:, :, :n1]
+        basis = np.empty((g, 3 * n_comp + 1, n1))
+        basis[:, 0:2 * n_comp:2] = e.real
+        basis[:, 1:2 * n_comp:2] = e.imag
+        basis[:, 2 * n_comp:-1] = (np.abs(zu)[:, :, :, None] * np.abs(zv)[:, :, None, :]
+                                   ).reshape(g, n_comp, nu * block)[:, :, :n1]
         basis[:, -1] = 1.0
-        rate = lam.real
-        t = lo[:, None, None] + h[:, None, None] * k
-        t = np.where(rate <= 0, np.maximum(t - h[:, None, None], lo[:, None, None]),
-                     np.minimum(t + h[:, None, None], hi[:, None, None]))
-        mag = np.ones((g, n_comp + 1, n1))
-        mag[:, :-1] = np.exp(rate * t)
-        return basis, mag, h
+        return basis, h
 
 
 def _row_extremes(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -588,10 +616,10 @@ def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: n
                 # or, mode by mode, |exp(lambda s) - 1| <= exp(|lambda| w) - 1
                 k = np.flatnonzero(~single)
                 it = item[k]
-                speed = ph.speed_t[:, it]
+                speed = np.take(ph.speed_t, it, axis=1)
                 with np.errstate(over="ignore", invalid="ignore"):
-                    per_mode = (ph.mag_t[:, it] * speed * speed
-                                * np.exp(ph.rate_t[:, it] * ta[k])
+                    per_mode = (np.take(ph.mag_t, it, axis=1) * speed * speed
+                                * np.exp(np.take(ph.rate_t, it, axis=1) * ta[k])
                                 * np.expm1(speed * w[k])).sum(axis=0)
                 single[k] = 2.0 * np.abs(d[2, k]) > per_mode + 2.0 * ph.noise[it] * fast[k]
             if not np.all(single):
@@ -743,7 +771,7 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]],
                 row, ii = np.divmod(flat, size)
                 gi = row // nj
                 at = row * (size + 1) + ii  # into (g, J, size + 1)
-                at_vs = at + gi * (nj * (size + 1))  # into (g, 2 J, size + 1)
+                at_vs = at + gi * (2 * nj * (size + 1))  # into (g, 3 J, size + 1)
                 vs_flat = vs.reshape(-1)
                 off = nj * (size + 1)
                 da, db = vs_flat[at_vs + off], vs_flat[at_vs + off + 1]
@@ -871,13 +899,18 @@ def _best(n_items: int, ci: np.ndarray, ct: np.ndarray,
     return vmax, tmax, vmin, tmin
 
 
-def _point_candidates(ph: _Phase, pts: np.ndarray,
-                      times: list[np.ndarray]) -> tuple[np.ndarray, ...]:
-    """Every output of points ``pts`` at each of ``times`` (per point) as candidates."""
-    t = np.concatenate(times)
+def _point_candidates(ph: _Phase, pts: np.ndarray, times: list[np.ndarray],
+                      start: bool = False) -> tuple[np.ndarray, ...]:
+    """Every output of points ``pts`` at each of ``times`` (per point) as candidates, and
+    with ``start`` at ``t = 0`` too."""
+    t = np.concatenate(times) if times else np.zeros(0)
     p = np.tile(pts, len(times))
     v = ph.exact_points(p, t)  # (n, J)
     it = ph.items_of(p)
+    if start:  # exp(lambda 0) = 1
+        v = np.concatenate([ph.amp[pts].real.sum(axis=2) + ph.coef[pts, :ph.n_out, -1], v])
+        it = np.concatenate([ph.items_of(pts), it])
+        t = np.concatenate([np.zeros(pts.size), t])
     return it.ravel(), np.repeat(t, ph.n_out), v.ravel()
 
 
@@ -926,18 +959,20 @@ def _envelope_cut(amp: np.ndarray, sigma: np.ndarray, top: np.ndarray, bottom: n
     return np.where(ok, np.minimum(s, cut), cut)
 
 
-def _coarse_extremes(ph: _Phase, span: np.ndarray, size: int,
+def _coarse_extremes(ph: _Phase, mode: np.ndarray, size: int,
                      model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Largest and smallest sample of every item on ``[0, span]`` (``size`` intervals),
-    less and plus the rounding allowance: values the item surely reaches (or passes).
+    """Largest and smallest sample of every item over the first period of its point's
+    mode ``mode`` (``size`` intervals), less and plus the rounding allowance: values the
+    item surely reaches (or passes).
 
-    Points of one ``model`` and ``span`` share their grid. Returns arrays of shape
+    Points of one ``model`` and ``mode`` share their grid. Returns arrays of shape
     ``(P, J)``.
     """
     n_pts = ph.n_points
     top = np.empty((n_pts, ph.n_out))
     bottom = np.empty((n_pts, ph.n_out))
-    group = _row_ids(np.column_stack([model.astype(float), span]))
+    span = TWO_PI / np.abs(ph.lam[np.arange(n_pts), mode])
+    group = model * ph.lam.shape[1] + mode
     for key in np.unique(group):
         sel = np.flatnonzero(group == key)
         vs, _ = ph.grid(sel, np.zeros(sel.size), span[sel], size, shared=True, bounds=False)
@@ -969,28 +1004,36 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int],
     ph = _Phase(np.concatenate([lam, 1j * r[:, None]], axis=1),
                 np.concatenate([during_amp, forced[:, :, None]], axis=2), m.q0[:, js])
     # settling time of each mode (below 1e-17 of the scale), the latest over the outputs
-    amp_d = np.abs(during_amp)  # (n, J, K)
-    scale = np.abs(m.q0[:, js]) + np.abs(forced) + amp_d.sum(axis=2)
-    small = amp_d <= _NEGLIGIBLE * scale[..., None]
+    amp_d = [np.abs(during_amp[:, :, k]) for k in range(n_modes)]  # (n, J) each
+    scale = np.abs(m.q0[:, js]) + np.abs(forced) + sum(amp_d)
+    floor = _NEGLIGIBLE * np.maximum(scale, 1e-300)
+    t_k = np.empty((n, n_modes))
     with np.errstate(divide="ignore", invalid="ignore"):
-        t_k = np.log(amp_d / (_NEGLIGIBLE * np.maximum(scale, 1e-300))[..., None])
-        t_k = t_k / sigma[:, None, :]
-    t_k = np.where(small, 0.0, np.where(sigma[:, None, :] > 0, t_k, np.inf))
-    t_k = np.minimum(np.nan_to_num(t_k, nan=np.inf).max(axis=1), end[:, None])  # (n, K)
+        for k, a in enumerate(amp_d):
+            tk = np.log(a / floor) / sigma[:, k, None]
+            tk = np.where(a <= floor, 0.0, np.where(sigma[:, k, None] > 0, tk, np.inf))
+            t_k[:, k] = np.nan_to_num(tk, nan=np.inf).max(axis=1)
+    t_k = np.minimum(t_k, end[:, None])
     settle = t_k.max(axis=1)
-    # a mode needs dense samples while its q'' amplitude is at least 1% of a slower
-    # component's (the input's sinusoid or a slower, less damped mode)
-    curv = ph.curvature  # (n, J, K + 1), the input's last
+    # a mode needs dense samples while its q'' amplitude is at least a tenth of a
+    # slower component's (the input's sinusoid or a slower, less damped mode)
+    curv = [ph.curvature[:, :, k] for k in range(n_modes + 1)]  # the input's last
     ref_speed = np.concatenate([speed, r[:, None]], axis=1)
     ref_sigma = np.concatenate([sigma, np.zeros((n, 1))], axis=1)
-    slower = ((ref_speed[:, None, :] < speed[:, :, None])
-              & (ref_sigma[:, None, :] < sigma[:, :, None]))  # (n, K, K + 1)
+    dense = np.empty((n, n_modes))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        t_ref = np.log(curv[:, :, :n_modes, None] / (0.1 * curv[:, :, None, :]))
-        t_ref = t_ref / (sigma[:, :, None] - ref_sigma[:, None, :])[:, None]
-    t_ref = np.where(slower[:, None] & (curv[:, :, None, :] > 0),
-                     np.maximum(np.nan_to_num(t_ref, nan=np.inf), 0.0), np.inf)
-    dense = np.where(curv[:, :, :n_modes] > 0, t_ref.min(axis=3), 0.0).max(axis=1)
+        log_c = [np.log(c) for c in curv]
+        for k in range(n_modes):
+            need = np.full((n, nj), np.inf)
+            for j in range(n_modes + 1):
+                slower = (ref_speed[:, j] < speed[:, k]) & (ref_sigma[:, j] < sigma[:, k])
+                if not slower.any():
+                    continue
+                t = (log_c[k] - log_c[j] - np.log(0.1)) / (sigma[:, k] - ref_sigma[:, j])[:, None]
+                ok = slower[:, None] & (curv[j] > 0)
+                need = np.minimum(need, np.where(ok, np.maximum(np.nan_to_num(t, nan=np.inf),
+                                                                0.0), np.inf))
+            dense[:, k] = np.where(curv[k] > 0, need, 0.0).max(axis=1)
     dense = np.minimum(dense, t_k)  # (n, K)
     bounds = np.concatenate([np.zeros((n, 1)), np.sort(dense, axis=1), settle[:, None]],
                             axis=1)
@@ -1002,8 +1045,10 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int],
         sel = np.flatnonzero(hi > lo)
         samples = _SAMPLES_PER_PERIOD * (hi - lo) * w_seg / TWO_PI + 1
         segments.append((sel, lo[sel], hi[sel], _nice(samples[sel]), None))
-    times = [np.zeros(n), end, settle]
-    cands = [_point_candidates(ph, pts, times), _search(ph, segments, mag_items)]
+    early = settle < end
+    cands = [_point_candidates(ph, pts, [end], start=True),
+             _point_candidates(ph, pts[early], [settle[early]]),
+             _search(ph, segments, mag_items)]
     split = items[(settle < end)[item_p]]
     if split.size:
         # the steady sinusoid q0 + Re(F exp(i r t)): extremes where r t + arg F = k pi
@@ -1022,45 +1067,52 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int],
     after_amp = m.after[:, js, :]
     ph = _Phase(lam, after_amp, np.zeros((n, nj)))
     amp = np.abs(after_amp)  # (n, J, K)
-    total = amp.sum(axis=2)
-    live = amp > _NEGLIGIBLE * np.maximum(total, 1e-300)[..., None]
-    undamped = live & (sigma <= 1e-12 * speed)[:, None, :]
-    any_undamped = undamped.any(axis=2)  # (n, J)
-    if np.any(any_undamped & (live & ~undamped).any(axis=2)):
+    amps = [np.ascontiguousarray(amp[:, :, k]) for k in range(n_modes)]  # (n, J) each
+    total = sum(amps)
+    floor = _NEGLIGIBLE * np.maximum(total, 1e-300)
+    live = [a > floor for a in amps]
+    flat_mode = sigma <= 1e-12 * speed  # (n, K)
+    undamped = [lv & flat_mode[:, k, None] for k, lv in enumerate(live)]
+    any_undamped = np.logical_or.reduce(undamped)  # (n, J)
+    if np.any(any_undamped & np.logical_or.reduce([lv & ~u for lv, u in
+                                                   zip(live, undamped, strict=True)])):
         raise SimulationError(
             "after the bump some modes are undamped (decay rate below 1e-12 of their "
             "frequency) and others decay: no exact residual search for such a mix"
         )
-    live_any = live.any(axis=1)  # (n, K)
+    live_any = np.stack([lv.any(axis=1) for lv in live], axis=1)  # (n, K)
     slowest = np.argmin(np.where(live_any, sigma, np.inf), axis=1)
+    # the tail starts once every mode but the slowest is below 1e-17
+    tail = np.zeros(n)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t_k = np.log(amp / (_NEGLIGIBLE * np.maximum(total, 1e-300))[..., None])
-        t_k = t_k / sigma[:, None, :]
-    t_k = np.where(live, t_k, 0.0)
-    t_k[pts, :, slowest] = 0.0
-    tail = np.nan_to_num(t_k.max(axis=(1, 2)), nan=0.0, posinf=0.0)
+        for k, (a, lv) in enumerate(zip(amps, live, strict=True)):
+            tk = np.where(lv & (slowest != k)[:, None], np.log(a / floor), 0.0)
+            tail = np.maximum(tail, tk.max(axis=1) / sigma[:, k])
+    tail = np.nan_to_num(tail, nan=0.0, posinf=0.0)
     tail = np.where(any_undamped.any(axis=1), 0.0, tail)
-    # dense sampling while the faster modes' q'' amplitude is 1% of the slowest's
-    curv = amp * speed[:, None, :] ** 2
+    # dense sampling while a faster mode's q'' amplitude is a tenth of the slowest's
+    sp2 = speed * speed
     sig_s = sigma[pts, slowest]
-    ref = 0.1 * curv[pts, :, slowest]  # (n, J)
+    ref = 0.1 * amp[pts, :, slowest] * sp2[pts, slowest, None]  # (n, J)
+    t_sub = np.zeros((n, nj))
     with np.errstate(divide="ignore", invalid="ignore"):
-        t_sub = np.log(curv / ref[..., None]) / (sigma - sig_s[:, None])[:, None, :]
-    faster = live & (sigma > sig_s[:, None])[:, None, :]
-    t_sub = np.where(faster, np.maximum(t_sub, 0.0), 0.0)
-    t_sub = np.where(ref > 0, t_sub.max(axis=2), tail[:, None])  # (n, J)
+        for k, (a, lv) in enumerate(zip(amps, live, strict=True)):
+            faster = lv & (sigma[:, k] > sig_s)[:, None]
+            tk = np.log(a * sp2[:, k, None] / ref) / (sigma[:, k] - sig_s)[:, None]
+            t_sub = np.maximum(t_sub, np.where(faster, np.maximum(tk, 0.0), 0.0))
+    t_sub = np.where(ref > 0, t_sub, tail[:, None])  # (n, J)
     t_sub = np.minimum(np.nan_to_num(t_sub, nan=np.inf, posinf=np.inf), tail[:, None])
     # early bounds on the extremes, from coarse grids over the first period of the
     # slowest and of the fastest mode; then the envelope's cut
     model = _row_ids(lam)
     top = np.full((n, nj), -np.inf)
     bottom = np.full((n, nj), np.inf)
-    for w in (speed[pts, slowest], speed.max(axis=1)):
-        t_hi, t_lo = _coarse_extremes(ph, TWO_PI / w, 12, model)
+    for mode in (slowest, np.argmax(speed, axis=1)):
+        t_hi, t_lo = _coarse_extremes(ph, mode, 12, model)
         top, bottom = np.maximum(top, t_hi), np.minimum(bottom, t_lo)
     cut = _envelope_cut(amp, sigma, top, bottom, tail,
                         np.broadcast_to(np.asarray(magnitude, bool), (n, nj)))
-    known = [_point_candidates(ph, pts, [np.zeros(n)])]
+    known = [_point_candidates(ph, pts, [], start=True)]
     # the tail, where the window reaches it: one damped mode, Re(N exp(lambda t)); its
     # stationary points are where omega t + arg(N lambda) = pi/2 + k pi, and the first
     # two after `tail` cover its max and min
@@ -1115,7 +1167,10 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int],
 
 def _trailing_padding(m: ModalBumpResponse) -> np.ndarray:
     """Number of padding modes (zero amplitudes, ``lambda = -1``) at the end of each point."""
-    pad = (m.lam == -1.0) & np.all(m.during == 0, axis=1) & np.all(m.after == 0, axis=1)
+    pad = m.lam == -1.0
+    if not pad.any():
+        return np.zeros(m.lam.shape[0], int)
+    pad &= np.all(m.during == 0, axis=1) & np.all(m.after == 0, axis=1)
     return np.cumprod(pad[:, ::-1], axis=1).sum(axis=1)
 
 
