@@ -163,14 +163,21 @@ def quarter_car_kernel(ratio: np.ndarray, zeta: np.ndarray, mass_ratio: float,
     ``primary``, ``residual`` (over ``wn1**2 hb``, ``hb`` or ``kt hb``) and their times
     ``peak_time``, ``primary_time``, ``residual_time`` (over ``tp``); ``min_tyre_force``.
     """
-    zu, iz = np.unique(zeta, return_inverse=True)
+    # the spectrum's outputs only; points sorted by car, so that each car's points are
+    # consecutive, and put back in their order at the end
+    order = np.argsort(zeta, kind="stable")
+    back = np.empty_like(order)
+    back[order] = np.arange(order.size)
+    zu, iz = np.unique(zeta[order], return_inverse=True)
     a, b, c, d = normalised_matrices(zu, mass_ratio, stiffness_ratio)
-    m = modal.modal_response(a[iz], b[iz], c[iz], d[iz], ratio)
+    rows = [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()]
+    c, d = c[:, rows], d[:, rows]
+    m = modal.modal_response(a[iz], b[iz], c[iz], d[iz], ratio[order])
     to_tau = ratio / modal.TWO_PI
     out = {}
     # only the tyre force's least value is wanted signed; of the others, max |q|
-    exts = modal.outputs_peaks(m, [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()],
-                               [name == "tyre_force" for name in SPECTRUM_OUTPUTS])
+    exts = [e[back] for e in modal.outputs_peaks(
+        m, range(len(rows)), [name == "tyre_force" for name in SPECTRUM_OUTPUTS])]
     for name, ext in zip(SPECTRUM_OUTPUTS, exts, strict=True):
         out[f"peak_{name}"] = ext.peak
         out[f"primary_{name}"] = ext.primary
