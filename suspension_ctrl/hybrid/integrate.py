@@ -333,6 +333,8 @@ class _Run:
         self.settle_bound = np.full(len(plant.outputs), np.inf)
         self.plant_key = plant.key()
         self.subdivisions = 0
+        #: intervals left in doubt until the extremes are final (see :func:`_extremes`)
+        self.deferred: list | None = []
         p = len(plant.outputs)
         self.vmax = np.full((2, p), -np.inf)
         self.vmin = np.full((2, p), np.inf)
@@ -630,6 +632,7 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     rows_u, cols_u = np.nonzero(up)
     rows_d, cols_d = np.nonzero(down)
     keep = np.zeros(tau.size - 1, bool)
+    pairs = []
     for rr, cc, sgn, best in ((rows_u, cols_u, 1.0, hi_best), (rows_d, cols_d, -1.0, lo_best)):
         if not rr.size:
             continue
@@ -638,21 +641,79 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
         ca, cb = sgn * d2[rr, cc], sgn * d2[rr, cc + 1]
         w3, hh = m3[rr, cc], h[cc]
         top = np.minimum(cubic_max(qa, da, ca, w3, hh), cubic_max(qb, -db, cb, w3, hh))
-        keep[cc[top > sgn * best[rr] + noise[rr, 0]]] = True
+        hit = top > sgn * best[rr] + noise[rr, 0]
+        keep[cc[hit]] = True
+        pairs.append((rr[hit], cc[hit], sgn, top[hit]))
     doubt = np.flatnonzero(keep)
     doubt = doubt[h[doubt] >= 1e-9 * max(abs(tau[-1]), 1.0)]
     if doubt.size == 0:
         return
-    run.subdivisions += doubt.size
+    if run.deferred is not None:
+        # while the run goes on its extremes only grow: an interval in doubt now is
+        # searched once they are final (most of them, near a start from rest, are then
+        # below the peak by far)
+        useful = np.zeros(tau.size - 1, bool)
+        useful[doubt] = True
+        for rr, cc, sgn, top in pairs:
+            sel = useful[cc]
+            run.deferred.append(_Doubt(phase_i, seg, t0, ta[cc[sel]], tb[cc[sel]], rr[sel],
+                                       sgn, top[sel], noise[rr[sel], 0]))
+        return
+    _refine(run, phase_i, seg, ta[doubt], tb[doubt], t0)
+
+
+@dataclass
+class _Doubt:
+    """Intervals of a segment whose cubic bound on one output exceeded the extremes
+    found when they were sampled: ``top`` is the bound on ``sgn q``."""
+
+    phase_i: int
+    seg: object
+    t0: float
+    ta: np.ndarray
+    tb: np.ndarray
+    rows: np.ndarray
+    sgn: float
+    top: np.ndarray
+    noise: np.ndarray
+
+
+def _resolve_doubts(run: _Run) -> None:
+    """Search the intervals left in doubt against the run's final extremes."""
+    pending, run.deferred = run.deferred or [], None
+    by_seg: dict[int, list[_Doubt]] = {}
+    for dbt in pending:
+        by_seg.setdefault(id(dbt.seg), []).append(dbt)
+    for group in by_seg.values():
+        hi_best, lo_best = run.best()
+        ta, tb = [], []
+        for dbt in group:
+            best = hi_best if dbt.sgn > 0 else lo_best
+            still = dbt.top > dbt.sgn * best[dbt.rows] + dbt.noise
+            ta.append(dbt.ta[still])
+            tb.append(dbt.tb[still])
+        a, b = np.concatenate(ta), np.concatenate(tb)
+        if not a.size:
+            continue
+        a, idx = np.unique(a, return_index=True)
+        b = b[idx]
+        first = group[0]
+        _refine(run, first.phase_i, first.seg, a, b, first.t0)
+
+
+def _refine(run: _Run, phase_i: int, seg, ta: np.ndarray, tb: np.ndarray, t0: float
+            ) -> None:
+    """Search the intervals ``[ta, tb]`` of ``seg`` on a finer grid, together."""
+    run.subdivisions += ta.size
     if run.subdivisions > _SUBDIVISION_BUDGET:
         raise SimulationError(
-            f"the exact peak search near theta = {t0 + tau[0]:.6g} needed more than "
+            f"the exact peak search near theta = {t0 + ta[0]:.6g} needed more than "
             f"{_SUBDIVISION_BUDGET} refinements; the model is outside what the search handles"
         )
     # every interval in doubt on a finer grid, searched together
     frac = np.linspace(0.0, 1.0, _SUBDIVIDE + 1)
-    sub = (ta[doubt, None] + h[doubt, None] * frac[None, :]).ravel()
-    sub.reshape(doubt.size, -1)[:, -1] = tb[doubt]
+    sub = (ta[:, None] + (tb - ta)[:, None] * frac[None, :]).ravel()
+    sub.reshape(ta.size, -1)[:, -1] = tb
     joins = np.zeros(sub.size - 1, bool)
     joins[_SUBDIVIDE::_SUBDIVIDE + 1] = True
     _extremes(run, phase_i, seg, sub, seg.values(sub, 0), seg.values(sub, 1), t0, joins)
@@ -814,6 +875,7 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
         run.region = region
         if phase.final and theta >= until and _settled(run, w):
             break
+    _resolve_doubts(run)
     return run, segments, switches, phases
 
 
