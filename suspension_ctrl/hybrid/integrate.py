@@ -456,14 +456,15 @@ def _newton_root(seg, sign: float, edge: float, a: float, b: float, row: int = 0
     lo, hi = a, b
     t = 0.5 * (a + b)
     for _ in range(_NEWTON_ITER):
-        f = sign * (seg.rows(idx, np.array([t]), 0)[0] - edge)
+        val, rate = seg.value_slope(row, t)
+        f = sign * (val - edge)
         if f > 0:
             lo = t
         else:
             hi = t
         if f == 0:
             return t
-        df = sign * seg.rows(idx, np.array([t]), 1)[0]
+        df = sign * rate
         step = t - f / df if df != 0 else np.nan
         if not (lo < step < hi):
             step = 0.5 * (lo + hi)

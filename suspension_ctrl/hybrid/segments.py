@@ -359,6 +359,19 @@ class ModalSegment:
             out = out + (self.q1[idx] * self.ir**order * np.exp(self.ir * tau)).real
         return out
 
+    def value_slope(self, row: int, tau: float) -> tuple[float, float]:
+        """Row ``row`` and its rate at the local time ``tau``."""
+        e = np.exp(self.lam * tau)
+        amp = self.amp[row]
+        ae = amp * e
+        val = complex(ae.sum()).real + float(self.q0[row])
+        rate = complex(ae @ self.lam).real
+        if self.during:
+            z = self.q1[row] * np.exp(self.ir * tau)
+            val += z.real
+            rate += (z * self.ir).real
+        return val, rate
+
     def bound(self, ta: np.ndarray, tb: np.ndarray, order: int = 2) -> np.ndarray:
         """Bound on ``|q^(order)|`` of every row over each interval ``[ta, tb]``: (rows, I)."""
         decay = np.exp(self.lam.real[:, None] * np.where(self.lam.real[:, None] > 0,
@@ -402,28 +415,20 @@ class ExpmSegment:
     """
 
     _TERMS = 24
+    #: terms of the series at a time within ``h / 2`` of a grid point (``|M d| <= 1/4``:
+    #: the first term left out is below ``4^-14 / 14! < 1e-19`` of the sum's scale)
+    _NEAR_TERMS = 14
 
     def __init__(self, mode: Mode, w0: np.ndarray, ratio: float) -> None:
         self.m = mode.m
         self.cw = mode.cw
         self.w0 = np.asarray(w0, float)
-        self.norm = float(np.linalg.norm(mode.m, 2))
         self.scale = np.linalg.norm(mode.cw, axis=1) * float(np.linalg.norm(w0))
-        self.fastest = max(float(np.max(np.abs(np.linalg.eigvals(mode.m)))), 1e-3)
-        self.h = min(2.0 * np.pi / self.fastest / 12.0, 0.5 / max(self.norm, 1e-12))
-        self.fastest = 2.0 * np.pi / (12.0 * self.h)  # the searches' grids use h
-        self._step = expm(self.m * self.h)
+        (self.norm, self.fastest, self.h, self._step, self._mpow, self._crow,
+         self._fact) = _expm_tables(mode, self._TERMS)
         self._grid = np.empty((self.w0.size, 64))
         self._grid[:, 0] = self.w0
         self._filled = 1
-        k = self._TERMS + 4
-        self._mpow = [np.eye(self.m.shape[0])]
-        for _ in range(k):
-            self._mpow.append(self._mpow[-1] @ self.m)
-        # rows of Cw M^j, j = 0 .. TERMS + 3
-        self._crow = np.stack([self.cw @ p for p in self._mpow])
-        self._fact = np.cumprod(np.r_[1.0, np.arange(1, self._TERMS)])
-        self._row_norm = np.linalg.norm(self._crow[:4], axis=2)
 
     def _states_at(self, idx: np.ndarray) -> np.ndarray:
         need = int(idx.max()) + 1 if idx.size else 0
@@ -441,24 +446,37 @@ class ExpmSegment:
         idx = np.maximum(np.rint(tau / self.h).astype(int), 0)
         return idx, tau - idx * self.h
 
-    def _coef(self, d: np.ndarray) -> np.ndarray:
-        return d[None, :] ** np.arange(self._TERMS)[:, None] / self._fact[:, None]
+    def _coef(self, d: np.ndarray, terms: int | None = None) -> np.ndarray:
+        return d[None, :] ** np.arange(terms or self._TERMS)[:, None] / self._fact[
+            :terms or self._TERMS, None]
 
     def values(self, tau: np.ndarray, order: int = 0) -> np.ndarray:
         """Derivative ``order`` (0-3) of every row at local times ``tau``."""
         idx, d = self._split(tau)
         w = self._states_at(idx)  # (n+3, T)
-        coef = self._coef(d)  # (K, T)
-        rows = self._crow[order:order + self._TERMS]  # (K, p, n+3)
-        return np.einsum("kpn,nt,kt->pt", rows, w, coef)
+        k = self._NEAR_TERMS
+        coef = self._coef(d, k)  # (K, T)
+        rows = self._crow[order:order + k]  # (K, p, n+3)
+        terms = (rows.reshape(-1, rows.shape[2]) @ w).reshape(k, rows.shape[1], -1)
+        return np.einsum("kpt,kt->pt", terms, coef)
 
     def rows(self, idx: np.ndarray, tau: np.ndarray, order: int) -> np.ndarray:
         """Derivative ``order`` of row ``idx[i]`` at ``tau[i]``."""
         gi, d = self._split(tau)
         w = self._states_at(gi)
-        coef = self._coef(d)
-        rows = self._crow[order:order + self._TERMS][:, idx, :]  # (K, T, n+3)
-        return np.einsum("ktn,nt,kt->t", rows, w, coef)
+        k = self._NEAR_TERMS
+        coef = self._coef(d, k)
+        rows = self._crow[order:order + k][:, idx, :]  # (K, T, n+3)
+        return np.einsum("kt,kt->t", np.einsum("ktn,nt->kt", rows, w), coef)
+
+    def value_slope(self, row: int, tau: float) -> tuple[float, float]:
+        """Row ``row`` and its rate at the local time ``tau``."""
+        gi, d = self._split(np.array([tau]))
+        w = self._states_at(gi)[:, 0]
+        k = self._NEAR_TERMS
+        coef = self._coef(d, k)[:, 0]
+        terms = self._crow[:k + 1, row, :] @ w  # (K + 1,): C M^j w
+        return float(terms[:k] @ coef), float(terms[1:] @ coef)
 
     def bound(self, ta: np.ndarray, tb: np.ndarray, order: int = 2) -> np.ndarray:
         """Bound on ``|q^(order)|`` (order <= 3) of every row over each ``[ta, tb]``.
@@ -483,6 +501,34 @@ class ExpmSegment:
 
     def undamped_range(self) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
         raise NotImplementedError
+
+
+#: :func:`_expm_tables` of modes by identity (the modes themselves are cached).
+_EXPM_TABLES: dict[int, tuple[Mode, tuple]] = {}
+
+
+def _expm_tables(mode: Mode, terms: int) -> tuple:
+    """What an :class:`ExpmSegment` of ``mode`` needs whatever its start: ``|M|``, the
+    fastest rate and the grid step ``h`` it implies, ``expm(M h)``, the powers ``M^j``
+    and the rows ``Cw M^j`` (``j <= terms + 3``), and the factorials."""
+    hit = _EXPM_TABLES.get(id(mode))
+    if hit is not None and hit[0] is mode:
+        return hit[1]
+    m = mode.m
+    norm = float(np.linalg.norm(m, 2))
+    fastest = max(float(np.max(np.abs(np.linalg.eigvals(m)))), 1e-3)
+    h = min(2.0 * np.pi / fastest / 12.0, 0.5 / max(norm, 1e-12))
+    fastest = 2.0 * np.pi / (12.0 * h)  # the searches' grids use h
+    mpow = [np.eye(m.shape[0])]
+    for _ in range(terms + 4):
+        mpow.append(mpow[-1] @ m)
+    crow = np.stack([mode.cw @ p for p in mpow])  # rows of Cw M^j, j = 0 .. terms + 3
+    fact = np.cumprod(np.r_[1.0, np.arange(1, terms)])
+    tables = (norm, fastest, h, expm(m * h), mpow, crow, fact)
+    if len(_EXPM_TABLES) > 1024:
+        _EXPM_TABLES.clear()
+    _EXPM_TABLES[id(mode)] = (mode, tables)
+    return tables
 
 
 def segment(mode: Mode, w0: np.ndarray, ratio: float) -> ModalSegment | ExpmSegment:

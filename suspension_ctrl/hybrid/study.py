@@ -228,79 +228,123 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper],
     ChatteringError
         If a damper's switches accumulate (or it is held on a breakpoint).
     """
-    import dataclasses
+    prepared = _Prepared(model, dampers, bump, contact, gravity)
+    return prepared.response(v.positive_scalar("speed", speed),
+                             v.nonnegative_scalar("until", until))
 
-    ramp = not isinstance(bump, VersedSineBump) and callable(getattr(bump, "time_knots", None))
-    if not (isinstance(bump, VersedSineBump) or ramp):
-        raise ParameterError(f"`bump`: must be a VersedSineBump or a road linear between knots "
-                             f"(TrapezoidBump, SampledProfile), got {bump!r}")
-    speed = v.positive_scalar("speed", speed)
-    until = v.nonnegative_scalar("until", until)
-    mdl = as_model(model)
-    gravity = _check_contact(mdl, contact, gravity)
-    chosen = _port_dampers(mdl, dampers)
-    energy = mdl.energy
-    if energy is None and callable(getattr(model, "energy_matrix", None)):
-        energy = np.asarray(model.energy_matrix(), float)
-        if energy.shape != (mdl.n_states,) * 2:
-            raise ParameterError(f"`energy_matrix()`: needs shape {(mdl.n_states,) * 2}, "
-                                 f"got {energy.shape}")
-    names, extra = _output_rows(mdl)
-    cp = contract_plant(mdl, energy, extra)
-    plant = cp.at_speed(speed)
-    rows = [plant.outputs.index(q) for q in names]  # the order of the names
-    plant = dataclasses.replace(plant, c=plant.c[rows], d=plant.d[rows], cf=plant.cf[rows],
-                                outputs=names)
-    wref, c0 = cp.frequency, cp.coefficient
-    phases = None
-    if ramp:
-        knots, heights = (np.asarray(x, float) for x in bump.time_knots(speed))
-        hb = float(np.max(np.abs(heights)))
-        if not hb > 0:
-            raise ParameterError(f"`bump`: the road {bump!r} has no height")
-        ratio = TWO_PI / (wref * float(knots[-1] - min(knots[0], 0.0)))
-        phases = ramp_phases(plant, knots * wref, heights / hb)
-    else:
-        hb = bump.height
-        ratio = bump.frequency(speed) / wref
-    if not RATIO_RANGE[0] <= ratio <= RATIO_RANGE[1]:
-        raise ParameterError(
-            f"`speed`: {speed:g} m/s gives w / wn = {ratio:.4g} for the model's reference "
-            f"frequency {wref:.6g} rad/s; supported {RATIO_RANGE[0]:g} to {RATIO_RANGE[1]:g}")
-    if any(isinstance(dmp, ForceLaw) for dmp in chosen):
-        if contact == "unilateral":
-            raise ParameterError("`dampers`: a ForceLaw is integrated numerically and "
-                                 "only with the tyre on the road (contact='bilateral')")
-        if ramp:
-            raise ParameterError("`dampers`: a ForceLaw is integrated over the versed sine "
-                                 "only")
-        return _force_law_response(dataclasses.replace(cp, plant=plant), mdl, chosen[0],
-                                   bump, speed)
-    plant = dataclasses.replace(plant, energy=_energy(mdl, plant))
-    laws = []
-    for port, dmp in zip(mdl.dampers, chosen, strict=True):
-        char = {key: without_null_edges(law.scaled(c0, wref * hb))
-                for key, law in dmp.characteristic().items()}
-        top = max(float(np.max(law.slopes)) for law in char.values())
-        if np.any([np.any(law.slopes < 0) for law in char.values()]):
-            raise ParameterError(f"damper {port.name!r}: coefficients must be >= 0")
-        if top > 2.0 * MAX_DAMPING_RATIO:
+
+class _Prepared:
+    """What :func:`bump_response` builds once for every speed: the checked contract,
+    its dampers, the normalised plant without the wheels' delays and the laws for each
+    bump height."""
+
+    def __init__(self, model: object, dampers: object, bump: object, contact: str,
+                 gravity: float) -> None:
+        import dataclasses
+
+        self.ramp = not isinstance(bump, VersedSineBump) and callable(
+            getattr(bump, "time_knots", None))
+        if not (isinstance(bump, VersedSineBump) or self.ramp):
             raise ParameterError(
-                f"damper {port.name!r}: coefficients up to {2.0 * MAX_DAMPING_RATIO * c0:.6g} "
-                f"N s/m are supported with this model, got {top * c0:.6g}")
-        laws.append(char)
-    scales = cp.scales(hb)
-    if contact == "unilateral":
-        plant, tyre_laws = unilateral_plant(cp, plant, mdl, gravity, hb)
-        laws += tyre_laws
-        scales.update({f"{t.name}_contact_force": hb for t in plant.tyres})
-    from suspension_ctrl.blas import single_thread
+                f"`bump`: must be a VersedSineBump or a road linear between knots "
+                f"(TrapezoidBump, SampledProfile), got {bump!r}")
+        self.bump = bump
+        self.contact = contact
+        mdl = self.mdl = as_model(model)
+        self.gravity = _check_contact(mdl, contact, gravity)
+        self.chosen = _port_dampers(mdl, dampers)
+        energy = mdl.energy
+        if energy is None and callable(getattr(model, "energy_matrix", None)):
+            energy = np.asarray(model.energy_matrix(), float)
+            if energy.shape != (mdl.n_states,) * 2:
+                raise ParameterError(f"`energy_matrix()`: needs shape {(mdl.n_states,) * 2}, "
+                                     f"got {energy.shape}")
+        names, extra = _output_rows(mdl)
+        cp = self.cp = contract_plant(mdl, energy, extra)
+        plant = cp.plant
+        rows = [plant.outputs.index(q) for q in names]  # the order of the names
+        plant = dataclasses.replace(plant, c=plant.c[rows], d=plant.d[rows],
+                                    cf=plant.cf[rows], outputs=names)
+        self.force_law = any(isinstance(dmp, ForceLaw) for dmp in self.chosen)
+        if self.force_law:
+            if contact == "unilateral":
+                raise ParameterError("`dampers`: a ForceLaw is integrated numerically and "
+                                     "only with the tyre on the road (contact='bilateral')")
+            if self.ramp:
+                raise ParameterError("`dampers`: a ForceLaw is integrated over the versed "
+                                     "sine only")
+        else:
+            plant = dataclasses.replace(plant, energy=_energy(mdl, plant))
+        self.plant = plant
+        self._by_height: dict[float, tuple] = {}
 
-    with single_thread():
-        run, segs, switches, phases = run_exact(plant, laws, ratio, until=until * wref,
-                                                phases=phases)
-    return build_response(plant, run, segs, switches, phases, ratio, time_scale=1.0 / wref,
-                          time_unit="s", scales=scales, velocity_scale=wref * hb)
+    def _for_height(self, hb: float) -> tuple:
+        """The plant (delays not set), the laws and the output scales for height ``hb``."""
+        hit = self._by_height.get(hb)
+        if hit is not None:
+            return hit
+        cp, wref, c0 = self.cp, self.cp.frequency, self.cp.coefficient
+        laws = []
+        for port, dmp in zip(self.mdl.dampers, self.chosen, strict=True):
+            char = {key: without_null_edges(law.scaled(c0, wref * hb))
+                    for key, law in dmp.characteristic().items()}
+            top = max(float(np.max(law.slopes)) for law in char.values())
+            if np.any([np.any(law.slopes < 0) for law in char.values()]):
+                raise ParameterError(f"damper {port.name!r}: coefficients must be >= 0")
+            if top > 2.0 * MAX_DAMPING_RATIO:
+                raise ParameterError(
+                    f"damper {port.name!r}: coefficients up to "
+                    f"{2.0 * MAX_DAMPING_RATIO * c0:.6g} N s/m are supported with this "
+                    f"model, got {top * c0:.6g}")
+            laws.append(char)
+        scales = cp.scales(hb)
+        plant = self.plant
+        if self.contact == "unilateral":
+            plant, tyre_laws = unilateral_plant(cp, plant, self.mdl, self.gravity, hb)
+            laws += tyre_laws
+            scales.update({f"{t.name}_contact_force": hb for t in plant.tyres})
+        self._by_height[hb] = out = (plant, laws, scales)
+        return out
+
+    def response(self, speed: float, until: float = 0.0
+                 ) -> HybridResponse | SampledHybridResponse:
+        """:func:`bump_response` at ``speed`` [m/s] (checked), ``until`` [s]."""
+        import dataclasses
+
+        cp, bump = self.cp, self.bump
+        wref = cp.frequency
+        phases = None
+        delays = tuple(wref * x / speed for x in cp.wheel_positions)
+        if self.ramp:
+            knots, heights = (np.asarray(x, float) for x in bump.time_knots(speed))
+            hb = float(np.max(np.abs(heights)))
+            if not hb > 0:
+                raise ParameterError(f"`bump`: the road {bump!r} has no height")
+            ratio = TWO_PI / (wref * float(knots[-1] - min(knots[0], 0.0)))
+        else:
+            hb = bump.height
+            ratio = bump.frequency(speed) / wref
+        if not RATIO_RANGE[0] <= ratio <= RATIO_RANGE[1]:
+            raise ParameterError(
+                f"`speed`: {speed:g} m/s gives w / wn = {ratio:.4g} for the model's "
+                f"reference frequency {wref:.6g} rad/s; supported {RATIO_RANGE[0]:g} to "
+                f"{RATIO_RANGE[1]:g}")
+        if self.force_law:
+            plant = dataclasses.replace(self.plant, delays=delays)
+            return _force_law_response(dataclasses.replace(cp, plant=plant), self.mdl,
+                                       self.chosen[0], bump, speed)
+        plant, laws, scales = self._for_height(hb)
+        plant = dataclasses.replace(plant, delays=delays)
+        if self.ramp:
+            phases = ramp_phases(plant, knots * wref, heights / hb)
+        from suspension_ctrl.blas import single_thread
+
+        with single_thread():
+            run, segs, switches, phases = run_exact(plant, laws, ratio, until=until * wref,
+                                                    phases=phases)
+        return build_response(plant, run, segs, switches, phases, ratio,
+                              time_scale=1.0 / wref, time_unit="s", scales=scales,
+                              velocity_scale=wref * hb)
 
 
 def _force_law_response(cp, model: Model, damper: ForceLaw, bump: VersedSineBump,
@@ -354,8 +398,9 @@ def bump_peaks_kernel(speed: np.ndarray, model: object, dampers: object, bump: o
         out["lift_offs"] = np.empty(speed.size, int)
         out["airborne_time"] = np.empty(speed.size)
         out["min_contact_force"] = np.empty(speed.size)
+    prepared = _Prepared(model, dampers, bump, contact, gravity)
     for i, s in enumerate(speed.tolist()):
-        res = bump_response(model, dampers, bump, float(s), contact=contact, gravity=gravity)
+        res = prepared.response(v.positive_scalar("speed", s))
         for o in outputs:
             out[f"peak_{o}"][i] = res.peaks[o]
             out[f"peak_time_{o}"][i] = res.peak_times[o]
