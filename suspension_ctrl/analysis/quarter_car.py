@@ -45,7 +45,13 @@ def normalised_response(car: QuarterCar, ratio: float, tau: np.ndarray) -> dict[
     dict of ndarray
         Each of ``QC_OUTPUTS``: displacements over ``hb``, velocities over ``wn1 hb``,
         accelerations over ``wn1**2 hb``, ``tyre_force`` over ``kt hb``.
+
+    Raises
+    ------
+    ParameterError
+        For a car with tyre damping (the normalised form has none).
     """
+    car.require_undamped_tyre("normalised_response")
     r = v.positive_scalar("ratio", ratio)
     tau = v.as_float_array("tau", tau)
     a, b, c, d = car.matrices(normalised=True)
@@ -60,7 +66,9 @@ def tyre_contact(
 ) -> xr.Dataset:
     """Least tyre contact force over the run and whether the tyre leaves the road.
 
-    Contact force = static load ``(ms + mu) g`` + dynamic ``kt (y - xu)`` [N].
+    Contact force = static load ``(ms + mu) g`` + dynamic ``kt (y - xu)`` [N]: a tyre
+    without damping (with damping, use :func:`suspension_ctrl.hybrid.study.bump_response`
+    and its ``tyre_force``, or ``contact="unilateral"``).
 
     Parameters
     ----------
@@ -76,9 +84,15 @@ def tyre_contact(
     xarray.Dataset
         ``min_contact_force`` [N], its time [s] and ``lift_off`` (bool) against
         ``speed``.
+
+    Raises
+    ------
+    ParameterError
+        For a car with tyre damping.
     """
     import xarray as xr
 
+    car.require_undamped_tyre("tyre_contact")
     speeds = np.atleast_1d(v.positive("speed", speed))
     r = bump.frequency(speeds) / car.bounce_wn
     ext = _extremes(car, r, "tyre_force")
@@ -106,9 +120,15 @@ def lift_off_speed(
 
     Found by scanning 400 log-spaced speeds for the first sign change of the least
     contact force, then :func:`scipy.optimize.brentq`. ``nan`` if it never does.
+
+    Raises
+    ------
+    ParameterError
+        For a car with tyre damping (see :func:`tyre_contact`).
     """
     from scipy.optimize import brentq
 
+    car.require_undamped_tyre("lift_off_speed")
     lo = v.positive_scalar("min_speed", min_speed)
     hi = v.positive_scalar("max_speed", max_speed)
     if hi <= lo:

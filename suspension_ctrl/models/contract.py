@@ -398,7 +398,13 @@ class Model:
 
     def tyre_force_columns(self, tyre: TyrePort) -> tuple[np.ndarray, np.ndarray]:
         """``(b, d)``: how a unit upward force [N] on ``tyre``'s wheel enters the states'
-        rates and the outputs (the wheel's road-displacement columns over ``kt``)."""
+        rates and the outputs (the wheel's road-displacement columns over ``kt``).
+
+        The road's height acts only through the tyre spring's force ``kt y``, so its
+        column is ``kt`` times a unit force's; with tyre damping the road's rate acts
+        through the damper's ``ct y'`` in a velocity column of its own, which leaves the
+        displacement column as it is.
+        """
         k = next(i for i, r in enumerate(self.inputs)
                  if r.wheel == tyre.wheel and r.signal == "displacement")
         return self.b[:, k] / tyre.stiffness, self.d[:, k] / tyre.stiffness

@@ -1,11 +1,14 @@
 """The two-degree-of-freedom quarter car over a versed-sine bump.
 
 Sprung mass ``ms`` [kg] on a suspension spring ``ks`` [N/m] and damper ``cs`` [N s/m]
-above an unsprung mass ``mu`` [kg] on a tyre spring ``kt`` [N/m] in point contact with
-the road ``y``::
+above an unsprung mass ``mu`` [kg] on a tyre spring ``kt`` [N/m] (and, optionally, a
+tyre damper ``ct`` [N s/m]) in point contact with the road ``y``::
 
     ms xs'' = -ks (xs - xu) - cs (xs' - xu')
-    mu xu'' =  ks (xs - xu) + cs (xs' - xu') + kt (y - xu)
+    mu xu'' =  ks (xs - xu) + cs (xs' - xu') + kt (y - xu) + ct (y' - xu')
+
+With ``ct > 0`` the road enters through its height and its rate ``y'``; with ``ct = 0``
+(the default, the reference study's tyre) through its height alone.
 
 Normalisation as in the reference study: the bounce frequency of the springs in series
 ``wn1**2 = ks kt / ((ks + kt) ms)`` (eq. 3.19), ``r = w / wn1``, accelerations over
@@ -51,6 +54,9 @@ class QuarterCar:
         ``cs`` [N s/m], >= 0.
     tyre_stiffness : float
         ``kt`` [N/m], > 0.
+    tyre_damping : float
+        ``ct`` [N s/m], >= 0 (default 0: a tyre that is a spring only). The tyre's
+        dynamic force is then ``kt (y - xu) + ct (y' - xu')``.
     """
 
     sprung_mass: float
@@ -58,14 +64,32 @@ class QuarterCar:
     suspension_stiffness: float
     suspension_damping: float
     tyre_stiffness: float
+    tyre_damping: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("sprung_mass", "unsprung_mass", "suspension_stiffness", "tyre_stiffness"):
             object.__setattr__(self, name, v.positive_scalar(name, getattr(self, name)))
-        object.__setattr__(
-            self, "suspension_damping",
-            v.nonnegative_scalar("suspension_damping", self.suspension_damping),
-        )
+        for name in ("suspension_damping", "tyre_damping"):
+            object.__setattr__(self, name, v.nonnegative_scalar(name, getattr(self, name)))
+
+    def require_undamped_tyre(self, what: str) -> None:
+        """Raise :class:`ParameterError` if the tyre has damping (``what`` assumes none).
+
+        Parameters
+        ----------
+        what : str
+            The function or form that models the tyre as a spring only (for the message).
+
+        Raises
+        ------
+        ParameterError
+            Naming ``tyre_damping`` and its value when it is > 0.
+        """
+        if self.tyre_damping > 0:
+            raise ParameterError(
+                f"`tyre_damping`: {what} models the tyre as a spring only; got "
+                f"tyre_damping={self.tyre_damping:g} N s/m (give 0, or use the model "
+                "contract QuarterCar.model(), which includes the tyre damper)")
 
     @classmethod
     def from_ratios(
@@ -185,8 +209,9 @@ class QuarterCar:
 
     @property
     def wheel_hop_zeta(self) -> float:
-        """Wheel-hop damping estimate ``cs / (2 sqrt(mu (ks + kt)))`` [-] (eq. 3.22)."""
-        return self.suspension_damping / (
+        """Wheel-hop damping estimate ``(cs + ct) / (2 sqrt(mu (ks + kt)))`` [-] (eq. 3.22,
+        whose tyre has ``ct = 0``): the wheel between both dampers, the body fixed."""
+        return (self.suspension_damping + self.tyre_damping) / (
             2 * math.sqrt(self.unsprung_mass * (self.suspension_stiffness + self.tyre_stiffness))
         )
 
@@ -196,8 +221,18 @@ class QuarterCar:
 
         With ``normalised`` the time unit is ``1/wn1`` and forces are over ``kt hb``
         per unit ``hb`` (so the tyre force output equals ``y - xu``); otherwise SI.
+        With tyre damping (``ct > 0``, SI only) the inputs are ``y`` [m] and ``y_dot``
+        [m/s] (``B`` and ``D`` have two columns) and the tyre force is ``kt (y - xu) +
+        ct (y' - xu')``.
+
+        Raises
+        ------
+        ParameterError
+            For ``normalised`` with tyre damping (the normalised form has the road
+            height as its only input).
         """
         if normalised:
+            self.require_undamped_tyre("matrices(normalised=True)")
             # the same car with ms = 1 and wn1 = 1: its SI matrices are the normalised
             # ones (time in 1/wn1); the tyre force is then divided by kt
             ms, w = self.sprung_mass, self.bounce_wn
@@ -211,12 +246,13 @@ class QuarterCar:
             return a, b, c, d
         ms, mu = self.sprung_mass, self.unsprung_mass
         ks, cs, kt = self.suspension_stiffness, self.suspension_damping, self.tyre_stiffness
+        ct = self.tyre_damping
         a = np.array(
             [
                 [0, 1, 0, 0],
                 [-ks / ms, -cs / ms, ks / ms, cs / ms],
                 [0, 0, 0, 1],
-                [ks / mu, cs / mu, -(ks + kt) / mu, -cs / mu],
+                [ks / mu, cs / mu, -(ks + kt) / mu, -(cs + ct) / mu],
             ],
             dtype=float,
         )
@@ -236,45 +272,62 @@ class QuarterCar:
             dtype=float,
         )
         d = np.array([[0], [0], [0], [0], [0], [kt / mu], [0], [-1], [kt]], dtype=float)
+        if ct > 0:  # the tyre damper: the road's rate is a second input
+            c[-1, 3] = -ct
+            b = np.column_stack([b, [0.0, 0.0, 0.0, ct / mu]])
+            rate = np.zeros(len(QC_OUTPUTS))
+            rate[QC_OUTPUTS.index("xu_ddot")] = ct / mu
+            rate[QC_OUTPUTS.index("tyre_force")] = ct
+            d = np.column_stack([d, rate])
         return a, b, c, d
 
     def model(self) -> Model:
-        """The model contract (SI): one wheel, road input ``y`` [m].
+        """The model contract (SI): one wheel, road input ``y`` [m] (and ``y'`` [m/s]
+        with tyre damping).
 
         States ``QC_STATES``; outputs ``MODEL_OUTPUTS``: ``body_acceleration`` ``xs''``
         [m/s^2], ``wheel_acceleration`` ``xu''`` [m/s^2], ``suspension_travel`` ``xs -
-        xu`` [m], ``tyre_force`` ``kt (y - xu)`` [N] (dynamic part, compression
-        positive) and ``body_displacement`` ``xs`` [m]; one damper port,
+        xu`` [m], ``tyre_force`` ``kt (y - xu) + ct (y' - xu')`` [N] (dynamic part,
+        compression positive) and ``body_displacement`` ``xs`` [m]; one damper port,
         ``suspension``, across ``xs - xu`` (its tension ``f = cs (xs' - xu')`` pulls the
         body down and the wheel up). Its ``energy`` is that of the springs and the
         masses once the road is flat, ``(ks (xs - xu)^2 + kt xu^2 + ms xs'^2 +
         mu xu'^2) / 2``. Its tyre port ``tyre`` (compression ``y - xu``, carrying ``ms +
-        mu`` at rest) is for unilateral contact.
+        mu`` at rest, damping ``ct``) is for unilateral contact. The inputs are
+        ``RoadInput(0, "displacement")`` and, only when ``ct > 0``, ``RoadInput(0,
+        "velocity")``; then the damper's force.
         """
         a, b, c, d = self.matrices()
         ms, mu = self.sprung_mass, self.unsprung_mass
         ks, kt = self.suspension_stiffness, self.tyre_stiffness
+        ct = self.tyre_damping
         bf = np.array([0.0, -1.0 / ms, 0.0, 1.0 / mu])
         rows = [QC_OUTPUTS.index(o) for o in ("xs_ddot", "xu_ddot", "suspension_travel",
                                               "tyre_force", "xs")]
         cm = c[rows]
-        dm = np.column_stack([d[rows, 0], [-1.0 / ms, 1.0 / mu, 0.0, 0.0, 0.0]])
+        dm = np.column_stack([d[rows], [-1.0 / ms, 1.0 / mu, 0.0, 0.0, 0.0]])
+        inputs = (RoadInput(0, "displacement"),)
+        if ct > 0:
+            inputs += (RoadInput(0, "velocity"),)
+        m = b.shape[1] + 1
         port = DamperPort(
-            "suspension", wheel=0, force=1,
-            c=np.array([[1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, -1.0]]), d=np.zeros((2, 2)),
+            "suspension", wheel=0, force=m - 1,
+            c=np.array([[1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, -1.0]]), d=np.zeros((2, m)),
             coefficient=self.suspension_damping)
-        return Model(a, np.column_stack([b[:, 0], bf]), cm, dm,
-                     inputs=(RoadInput(0, "displacement"),), outputs=MODEL_OUTPUTS,
+        params = {"type": "quarter-car", "sprung_mass": ms, "unsprung_mass": mu,
+                  "suspension_stiffness": self.suspension_stiffness,
+                  "suspension_damping": self.suspension_damping,
+                  "tyre_stiffness": self.tyre_stiffness}
+        if ct > 0:
+            params["tyre_damping"] = ct
+        return Model(a, np.column_stack([b, bf]), cm, dm,
+                     inputs=inputs, outputs=MODEL_OUTPUTS,
                      units=("m/s^2", "m/s^2", "m", "N", "m"), states=QC_STATES,
                      dampers=(port,), name="quarter-car", reference_frequency=self.bounce_wn,
-                     parameters={"type": "quarter-car", "sprung_mass": ms,
-                                 "unsprung_mass": mu,
-                                 "suspension_stiffness": self.suspension_stiffness,
-                                 "suspension_damping": self.suspension_damping,
-                                 "tyre_stiffness": self.tyre_stiffness},
+                     parameters=params,
                      energy=np.array([[ks, 0.0, -ks, 0.0], [0.0, ms, 0.0, 0.0],
                                       [-ks, 0.0, ks + kt, 0.0], [0.0, 0.0, 0.0, mu]]),
-                     tyres=(TyrePort("tyre", 0, [0.0, 0.0, -1.0, 0.0], kt,
+                     tyres=(TyrePort("tyre", 0, [0.0, 0.0, -1.0, 0.0], kt, damping=ct,
                                      static_mass=ms + mu, force_output="tyre_force"),))
 
     def statespace(self) -> control.StateSpace:
@@ -282,13 +335,14 @@ class QuarterCar:
 
         Outputs: ``xs``, ``xs_dot``, ``xs_ddot``, ``xu``, ``xu_dot``, ``xu_ddot`` [m,
         m/s, m/s^2], ``suspension_travel`` = ``xs - xu`` [m], ``tyre_deflection`` =
-        ``xu - y`` [m], ``tyre_force`` = ``kt (y - xu)`` [N] (dynamic, compression
-        positive).
+        ``xu - y`` [m], ``tyre_force`` = ``kt (y - xu) + ct (y' - xu')`` [N] (dynamic,
+        compression positive). With tyre damping the inputs are ``y`` and ``y_dot``.
         """
         import control
 
         a, b, c, d = self.matrices()
-        return control.ss(a, b, c, d, states=list(QC_STATES), inputs=["y"],
+        inputs = ["y", "y_dot"] if b.shape[1] == 2 else ["y"]
+        return control.ss(a, b, c, d, states=list(QC_STATES), inputs=inputs,
                           outputs=list(QC_OUTPUTS), name="quarter_car")
 
     def modes(self) -> dict[str, dict[str, float]]:

@@ -54,8 +54,10 @@ def rk4_peaks(car: QuarterCar, bump: TrapezoidBump, speed: float) -> tuple[float
 
     Fixed-step RK4 with step ``tp / 10`` (``tp`` the passage's duration), the road
     linear between the steps' samples, run for ten body periods; peaks read off the
-    samples.
+    samples. The reference's tyre is a spring: a car with tyre damping is refused
+    (:class:`~suspension_ctrl.errors.ParameterError`).
     """
+    car.require_undamped_tyre("rk4_peaks")
     a, b, c, d = car.matrices()
     tp = float(bump.duration(speed))
     h = tp / 10.0
