@@ -3,8 +3,9 @@
 A rigid body of mass ``m`` [kg] and pitch inertia ``Iy`` [kg m^2] about its centre of
 mass rides on a front axle ``a`` [m] ahead of the centre of mass and a rear axle ``b``
 [m] behind it. Each axle has a suspension spring ``ks`` [N/m] and damper ``cs``
-[N s/m] above an unsprung mass ``mu`` [kg] on a tyre spring ``kt`` [N/m] in point
-contact with the road. Small pitch angles.
+[N s/m] above an unsprung mass ``mu`` [kg] on a tyre spring ``kt`` [N/m] (and,
+optionally, a tyre damper ``ct`` [N s/m]) in point contact with the road. Small pitch
+angles.
 
 Coordinates (all measured from static equilibrium, so gravity drops out):
 
@@ -21,8 +22,8 @@ Equations of motion, with the travels ``df = z_f - xf`` and ``dr = z_r - xr``
 
     m z''       = -Ff - Fr
     Iy theta''  = -a Ff + b Fr
-    muf xf''    =  Ff + ktf (yf - xf)
-    mur xr''    =  Fr + ktr (yr - xr)
+    muf xf''    =  Ff + ktf (yf - xf) + ctf (yf' - xf')
+    mur xr''    =  Fr + ktr (yr - xr) + ctr (yr' - xr')
 
 The front wheel is wheel 0 at position 0, the rear wheel 1 at ``a + b`` behind it: at
 speed ``V`` the rear wheel meets a bump ``(a + b) / V`` after the front.
@@ -60,7 +61,10 @@ HC_UNITS = ("m/s^2", "rad/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m", "m", "N
 HC_MODES = ("bounce", "pitch", "front_wheel_hop", "rear_wheel_hop")
 
 _AXLE_FIELDS = ("distance", "unsprung_mass", "suspension_stiffness", "suspension_damping",
-                "tyre_stiffness")
+                "tyre_stiffness", "tyre_damping")
+#: Fields of an axle that a dict may leave out (their default is 0).
+_AXLE_OPTIONAL = ("tyre_damping",)
+_NONNEGATIVE = ("suspension_damping", "tyre_damping")
 # positions of the displacement and velocity states of the generalised coordinates
 # (z, theta, xf, xr) in HC_STATES
 _POS = np.array([0, 2, 4, 6])
@@ -88,6 +92,8 @@ class Axle:
         ``cs`` [N s/m], >= 0.
     tyre_stiffness : float
         ``kt`` [N/m], > 0.
+    tyre_damping : float
+        ``ct`` [N s/m], >= 0 (default 0: a tyre that is a spring only).
     """
 
     distance: float
@@ -95,6 +101,7 @@ class Axle:
     suspension_stiffness: float
     suspension_damping: float
     tyre_stiffness: float
+    tyre_damping: float = 0.0
 
     def checked(self, label: str = "axle") -> Axle:
         """This axle with every value checked and made a float.
@@ -111,7 +118,7 @@ class Axle:
         """
         vals = {}
         for name in _AXLE_FIELDS:
-            check = v.nonnegative_scalar if name == "suspension_damping" else v.positive_scalar
+            check = v.nonnegative_scalar if name in _NONNEGATIVE else v.positive_scalar
             vals[name] = check(f"{label}.{name}", getattr(self, name))
         return Axle(**vals)
 
@@ -128,13 +135,16 @@ class Axle:
 
     @property
     def wheel_hop_zeta(self) -> float:
-        """Wheel-hop damping estimate ``cs / (2 sqrt(mu (ks + kt)))`` [-]."""
-        return self.suspension_damping / (
+        """Wheel-hop damping estimate ``(cs + ct) / (2 sqrt(mu (ks + kt)))`` [-] (the
+        body fixed)."""
+        return (self.suspension_damping + self.tyre_damping) / (
             2 * math.sqrt(self.unsprung_mass * (self.suspension_stiffness + self.tyre_stiffness)))
 
     def parameters(self) -> dict[str, float]:
-        """The axle as a plain dict (the form of a parameter file)."""
-        return {name: float(getattr(self, name)) for name in _AXLE_FIELDS}
+        """The axle as a plain dict (the form of a parameter file; ``tyre_damping`` only
+        when it is > 0)."""
+        return {name: float(getattr(self, name)) for name in _AXLE_FIELDS
+                if name not in _AXLE_OPTIONAL or getattr(self, name) > 0}
 
 
 @dataclass(frozen=True)
@@ -245,38 +255,60 @@ class HalfCar:
         return np.array([1.0, a, -1.0, 0.0]), np.array([1.0, -b, 0.0, -1.0])
 
     def second_order(self) -> tuple[np.ndarray, ...]:
-        """``(M, Cd, K, F)`` of ``M q'' + Cd q' + K q = F y`` over ``q = (z, theta, xf, xr)``.
+        """``(M, Cd, K, F)`` of ``M q'' + Cd q' + K q = F y + Fd y'`` over ``q = (z,
+        theta, xf, xr)``.
 
-        ``y = (yf, yr)`` [m]; SI units.
+        ``y = (yf, yr)`` [m]; SI units. ``Cd`` includes the tyre dampers; ``Fd`` (their
+        road-rate columns, zero without tyre damping) is :meth:`road_rate_matrix`.
         """
         f, r = self.front, self.rear
         gf, gr = self._travel_vectors()
         ef, er = np.eye(4)[2], np.eye(4)[3]
         mass = np.diag([self.sprung_mass, self.pitch_inertia, f.unsprung_mass, r.unsprung_mass])
         damp = f.suspension_damping * np.outer(gf, gf) + r.suspension_damping * np.outer(gr, gr)
+        for axle, e in ((f, ef), (r, er)):
+            if axle.tyre_damping > 0:
+                damp = damp + axle.tyre_damping * np.outer(e, e)
         stiff = (f.suspension_stiffness * np.outer(gf, gf)
                  + r.suspension_stiffness * np.outer(gr, gr)
                  + f.tyre_stiffness * np.outer(ef, ef) + r.tyre_stiffness * np.outer(er, er))
         road = np.column_stack([f.tyre_stiffness * ef, r.tyre_stiffness * er])
         return mass, damp, stiff, road
 
+    def road_rate_matrix(self) -> np.ndarray:
+        """``Fd``, shape ``(4, 2)``: the road rates' generalised forces ``ct e_wheel``
+        [N s/m] in :meth:`second_order` (zero without tyre damping)."""
+        fd = np.zeros((4, 2))
+        fd[2, 0], fd[3, 1] = self.front.tyre_damping, self.rear.tyre_damping
+        return fd
+
+    def _rate_wheels(self) -> tuple[int, ...]:
+        """The wheels whose tyres have damping (each adds a road-rate input)."""
+        return tuple(k for k, axle in enumerate((self.front, self.rear))
+                     if axle.tyre_damping > 0)
+
     def matrices(self) -> tuple[np.ndarray, ...]:
         """SI ``(A, B, C, D)`` of :meth:`model`, fresh arrays.
 
-        States ``HC_STATES``, outputs ``HC_OUTPUTS``, inputs ``yf``, ``yr`` [m] and the
-        damper tensions ``f_front``, ``f_rear`` [N].
+        States ``HC_STATES``, outputs ``HC_OUTPUTS``, inputs ``yf``, ``yr`` [m], then
+        the rates ``yf_dot``, ``yr_dot`` [m/s] of the wheels whose tyres have damping
+        (none without tyre damping), then the damper tensions ``f_front``, ``f_rear``
+        [N].
         """
         mass, damp, stiff, road = self.second_order()
+        rated = self._rate_wheels()
+        road_rate = self.road_rate_matrix()[:, list(rated)]
+        nroad = 2 + len(rated)
         gf, gr = self._travel_vectors()
         minv = np.diag(1.0 / np.diag(mass))
         # generalised forces of the damper tensions: f pulls the body point down and
         # the wheel up, i.e. -g (the travel's gradient)
-        forces = np.column_stack([road, -gf, -gr])
+        forces = np.column_stack([road, road_rate, -gf, -gr])
         a = np.zeros((8, 8))
         a[_POS, _VEL] = 1.0
         a[np.ix_(_VEL, _POS)] = -minv @ stiff
         a[np.ix_(_VEL, _VEL)] = -minv @ damp
-        b = np.zeros((8, 4))
+        b = np.zeros((8, nroad + 2))
         b[_VEL] = minv @ forces
         # accelerations of (z, theta, xf, xr), then the body points above the axles
         acc_c, acc_d = a[_VEL], b[_VEL]
@@ -287,11 +319,15 @@ class HalfCar:
         kt = np.array([self.front.tyre_stiffness, self.rear.tyre_stiffness])
         tyre_c = np.zeros((2, 8))
         tyre_c[0, 4], tyre_c[1, 6] = -kt
-        tyre_d = np.zeros((2, 4))
+        tyre_d = np.zeros((2, nroad + 2))
         tyre_d[0, 0], tyre_d[1, 1] = kt
+        for j, k in enumerate(rated):  # the tyre damper's force ct (y' - x')
+            ct = (self.front, self.rear)[k].tyre_damping
+            tyre_c[k, _VEL[2 + k]] = -ct
+            tyre_d[k, 2 + j] = ct
         c = np.vstack([acc_c[:2], ptf @ acc_c, ptr @ acc_c, acc_c[2:], travel, tyre_c])
-        d = np.vstack([acc_d[:2], ptf @ acc_d, ptr @ acc_d, acc_d[2:], np.zeros((2, 4)),
-                       tyre_d])
+        d = np.vstack([acc_d[:2], ptf @ acc_d, ptr @ acc_d, acc_d[2:],
+                       np.zeros((2, nroad + 2)), tyre_d])
         return a, b, c, d
 
     def energy_matrix(self) -> np.ndarray:
@@ -322,15 +358,19 @@ class HalfCar:
         a theta''`` and ``rear_body_acceleration`` ``z'' - b theta''`` [m/s^2],
         ``front_wheel_acceleration``, ``rear_wheel_acceleration`` [m/s^2],
         ``front_travel`` ``z + a theta - xf`` and ``rear_travel`` ``z - b theta - xr``
-        [m] (extension positive), ``front_tyre_force`` ``ktf (yf - xf)`` and
-        ``rear_tyre_force`` ``ktr (yr - xr)`` [N] (dynamic part, compression positive).
-        Inputs ``yf`` (wheel 0 at 0 m), ``yr`` (wheel 1 at ``a + b``), then the tension
-        forces of the damper ports ``front`` (column 2) and ``rear`` (column 3), each
+        [m] (extension positive), ``front_tyre_force`` ``ktf (yf - xf) + ctf (yf' -
+        xf')`` and ``rear_tyre_force`` ``ktr (yr - xr) + ctr (yr' - xr')`` [N] (dynamic
+        part, compression positive). Inputs ``yf`` (wheel 0 at 0 m), ``yr`` (wheel 1 at
+        ``a + b``), then ``RoadInput(k, "velocity")`` for each wheel ``k`` whose tyre
+        has damping (none without tyre damping), then the tension forces of the damper
+        ports ``front`` and ``rear`` (columns 2 and 3 without tyre damping), each
         across its travel with the axle's ``suspension_damping`` included in ``A``.
         ``reference_frequency`` is :attr:`bounce_wn`. Tyre ports ``front_tyre`` and
         ``rear_tyre`` (compressions ``yf - xf``, ``yr - xr``; at rest each carries its
         unsprung mass and its axle's static share of the body, ``m b / (a + b)`` front,
-        ``m a / (a + b)`` rear) are for unilateral contact.
+        ``m a / (a + b)`` rear; damping ``ct``) are for unilateral contact. With tyre
+        damping ``energy`` is :meth:`energy_matrix` (the tyre dampers then dissipate in
+        the bare dynamics); without, ``None``.
         """
         a, b, c, d = self.matrices()
         tyres = []
@@ -339,21 +379,29 @@ class HalfCar:
             row = np.zeros(8)
             row[_POS[2 + k]] = -1.0
             tyres.append(TyrePort(f"{label}_tyre", k, row, axle.tyre_stiffness,
+                                  damping=axle.tyre_damping,
                                   static_mass=axle.unsprung_mass + self.sprung_mass * shares[k],
                                   force_output=f"{label}_tyre_force"))
+        rated = self._rate_wheels()
+        nroad = 2 + len(rated)
         ports = []
         for k, (label, axle) in enumerate((("front", self.front), ("rear", self.rear))):
             row = c[HC_OUTPUTS.index(f"{label}_travel")]
             rate = np.zeros(8)
             rate[_VEL] = row[_POS]
-            ports.append(DamperPort(label, wheel=k, force=2 + k, c=np.vstack([row, rate]),
-                                    d=np.zeros((2, 4)), coefficient=axle.suspension_damping))
-        return Model(a, b, c, d, inputs=(RoadInput(0, "displacement"),
-                                         RoadInput(1, "displacement")),
+            ports.append(DamperPort(label, wheel=k, force=nroad + k, c=np.vstack([row, rate]),
+                                    d=np.zeros((2, nroad + 2)),
+                                    coefficient=axle.suspension_damping))
+        inputs = (RoadInput(0, "displacement"), RoadInput(1, "displacement"),
+                  *(RoadInput(k, "velocity") for k in rated))
+        # with tyre damping the bare dynamics conserve no quadratic form for the hybrid
+        # layer to find: give it the stored energy
+        energy = self.energy_matrix() if rated else None
+        return Model(a, b, c, d, inputs=inputs,
                      outputs=HC_OUTPUTS, wheel_positions=(0.0, self.wheelbase), units=HC_UNITS,
                      states=HC_STATES, dampers=tuple(ports), name="half-car",
                      reference_frequency=self.bounce_wn, parameters=self.parameters(),
-                     tyres=tuple(tyres))
+                     energy=energy, tyres=tuple(tyres))
 
     def quarter_cars(self) -> tuple[QuarterCar, QuarterCar]:
         """The two independent quarter cars of the reference study (front, rear).
@@ -366,7 +414,7 @@ class HalfCar:
         m, wb = self.sprung_mass, self.wheelbase
         return tuple(
             QuarterCar(m * share / wb, ax.unsprung_mass, ax.suspension_stiffness,
-                       ax.suspension_damping, ax.tyre_stiffness)
+                       ax.suspension_damping, ax.tyre_stiffness, ax.tyre_damping)
             for share, ax in ((r.distance, f), (f.distance, r)))
 
     # modes ------------------------------------------------------------------------
@@ -441,7 +489,7 @@ def _as_axle(label: str, value: object) -> Axle:
         unknown = sorted(set(value) - set(_AXLE_FIELDS))
         if unknown:
             raise ParameterError(f"`{label}`: unknown key(s) {', '.join(map(str, unknown))}")
-        missing = [k for k in _AXLE_FIELDS if k not in value]
+        missing = [k for k in _AXLE_FIELDS if k not in value and k not in _AXLE_OPTIONAL]
         if missing:
             raise ParameterError(f"`{label}`: missing key(s) {', '.join(missing)}")
         value = Axle(**value)
