@@ -1,22 +1,26 @@
 """Model files: a vehicle or a state-space model from MODEL.json (SI units).
 
 :func:`load_model` reads one JSON object in one of these forms (a command-line contract
-that other tools rely on; every key shown is required, no other key is accepted)::
+that other tools rely on; every key shown is required unless marked optional, no other
+key is accepted)::
 
     {"type": "sdof", "mass": m, "stiffness": k, "damping": c}
     {"type": "quarter-car", "sprung_mass": ms, "unsprung_mass": mu,
-     "suspension_stiffness": ks, "suspension_damping": cs, "tyre_stiffness": kt}
+     "suspension_stiffness": ks, "suspension_damping": cs, "tyre_stiffness": kt,
+     "tyre_damping": ct}                                  (tyre_damping optional)
     {"type": "half-car", "sprung_mass": ms, "pitch_inertia": I,
      "front": AXLE, "rear": AXLE}
         AXLE = {"distance": a, "unsprung_mass": mu, "suspension_stiffness": ks,
-                "suspension_damping": cs, "tyre_stiffness": kt}
+                "suspension_damping": cs, "tyre_stiffness": kt,
+                "tyre_damping": ct}                       (tyre_damping optional)
     {"type": "state-space", "A": [[...]], "B": [[...]], "C": [[...]], "D": [[...]],
      "inputs": [{"wheel": i, "signal": "displacement" | "velocity"}, ...],
      "wheel_positions": [0.0, ...], "outputs": [names],
      "states": [names], "units": [units]}          (states and units optional)
 
 Masses [kg], stiffnesses [N/m], the pitch inertia [kg m^2] and axle distances (centre
-of mass to axle [m]) must be > 0, damping coefficients [N s/m] >= 0. Matrices are lists
+of mass to axle [m]) must be > 0, damping coefficients [N s/m] >= 0 (``tyre_damping``, the
+tyre's damper in parallel with its spring, is 0 when not given). Matrices are lists
 of rows. ``inputs`` name the columns of ``B`` (all road inputs); ``wheel_positions`` are
 metres behind the first wheel (>= 0, the first 0); ``outputs`` name the rows of ``C``.
 
@@ -66,6 +70,8 @@ DAMPER_FORMS = ("linear", "jounce-rebound", "switched", "piecewise-linear")
 
 _AXLE_KEYS = ("distance", "unsprung_mass", "suspension_stiffness", "suspension_damping",
               "tyre_stiffness")
+#: Keys a quarter car or an axle may give (the tyre's damper [N s/m], default 0).
+_TYRE_OPTIONAL = ("tyre_damping",)
 
 
 @dataclass(frozen=True, eq=False)
@@ -388,13 +394,14 @@ def _quarter_car(r: _Reader, obj: dict) -> tuple[Any, Model, dict]:
     from suspension_ctrl.models.quarter_car import QuarterCar
 
     r.keys(obj, "", ("type", "sprung_mass", "unsprung_mass", "suspension_stiffness",
-                     "suspension_damping", "tyre_stiffness"))
+                     "suspension_damping", "tyre_stiffness"), _TYRE_OPTIONAL)
     ms = r.positive("sprung_mass", obj["sprung_mass"], "kg")
     mu = r.positive("unsprung_mass", obj["unsprung_mass"], "kg")
     ks = r.positive("suspension_stiffness", obj["suspension_stiffness"], "N/m")
     cs, damper = r.damper("suspension_damping", obj["suspension_damping"])
     kt = r.positive("tyre_stiffness", obj["tyre_stiffness"], "N/m")
-    vehicle = QuarterCar(ms, mu, ks, cs, kt)
+    ct = r.nonnegative("tyre_damping", obj.get("tyre_damping", 0.0), "N s/m")
+    vehicle = QuarterCar(ms, mu, ks, cs, kt, ct)
     return vehicle, vehicle.model(), {} if damper is None else {"suspension": damper}
 
 
@@ -404,7 +411,7 @@ def _half_car(r: _Reader, obj: dict) -> tuple[Any, Model, dict]:
     inertia = r.positive("pitch_inertia", obj["pitch_inertia"], "kg m^2")
     axles, dampers = {}, {}
     for side in ("front", "rear"):
-        spec = r.keys(obj[side], side, _AXLE_KEYS)
+        spec = r.keys(obj[side], side, _AXLE_KEYS, _TYRE_OPTIONAL)
         cs, damper = r.damper(f"{side}.suspension_damping", spec["suspension_damping"])
         axles[side] = (
             r.positive(f"{side}.distance", spec["distance"], "m (centre of mass to axle)"),
@@ -412,6 +419,7 @@ def _half_car(r: _Reader, obj: dict) -> tuple[Any, Model, dict]:
             r.positive(f"{side}.suspension_stiffness", spec["suspension_stiffness"], "N/m"),
             cs,
             r.positive(f"{side}.tyre_stiffness", spec["tyre_stiffness"], "N/m"),
+            r.nonnegative(f"{side}.tyre_damping", spec.get("tyre_damping", 0.0), "N s/m"),
         )
         if damper is not None:
             dampers[side] = damper
