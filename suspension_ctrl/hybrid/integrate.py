@@ -355,6 +355,11 @@ class _Run:
         self.bound_offset = (np.zeros(p) if plant.offset is None else np.abs(plant.offset))
         self.tyre_norm = np.array([norm_g[t.port] for t in plant.tyres])
         self.tyre_load = np.array([t.load for t in plant.tyres])
+        # a damped tyre stays on the road only while its compression also stays above
+        # its gate's edge (-load / kt): the gates' rows and the edges' distances from 0
+        gates = [t.gate for t in plant.tyres if t.gate is not None]
+        self.gate_norm = np.array([norm_g[j] for j in gates])
+        self.gate_room = np.array([abs(float(after[j].edges[0])) for j in gates])
         self.region: tuple[int, ...] = ()
 
     def velocity(self, phase_i: int, w: np.ndarray) -> np.ndarray:
@@ -834,8 +839,9 @@ def _settled(run: _Run, w: np.ndarray) -> bool:
     """Whether no later value of any output can exceed the extremes found.
 
     With tyres in unilateral contact, only once every tyre is on the road and the
-    stored energy bounds its dynamic force above minus its static load: it then never
-    leaves the road again, and the plant moves as the linear one.
+    stored energy bounds its dynamic force above minus its static load (and, for a
+    damped tyre, its compression above zero): it then never leaves the road again, and
+    the plant moves as the linear one.
     """
     n = run.plant.n
     x = w[:n]
@@ -845,6 +851,8 @@ def _settled(run: _Run, w: np.ndarray) -> bool:
         if not all(run.plant.in_contact(run.region)):
             return False
         if np.any(size * run.tyre_norm >= (1.0 - 1e-9) * run.tyre_load):
+            return False
+        if np.any(size * run.gate_norm >= (1.0 - 1e-9) * run.gate_room):
             return False
     swing = size * run.bound_k + run.bound_f
     bound = swing + run.bound_offset

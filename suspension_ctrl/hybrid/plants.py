@@ -545,6 +545,53 @@ def one_damper_plant(cp: ContractPlant, model) -> Plant:
 
 #: Region labels of a tyre's contact slot (below its edge, above it).
 CONTACT_LABELS = ("airborne", "contact")
+#: Region labels of a damped tyre's gate slot (clear of the road, compressed).
+GATE_LABELS = ("clear", "compressed")
+
+
+def _tyre_force_rows(model, tyre, a_bare: np.ndarray, b_all: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """``(G, H)`` of the dynamic force ``p = kt delta + ct delta' = G x + H u`` (SI) of
+    ``tyre`` over the states and the road inputs.
+
+    ``delta = y + c x``, so ``delta' = y' + c (A x + B u + B_f f)``: with damping the
+    rate of the compression must not depend on a damper's force or a tyre's correction
+    (an algebraic loop), and the wheel needs a road-velocity input.
+    """
+    from suspension_ctrl.errors import ParameterError
+
+    k = model.n_road_inputs
+    j0 = next(i for i, r in enumerate(model.inputs)
+              if r.wheel == tyre.wheel and r.signal == "displacement")
+    g = tyre.stiffness * tyre.c
+    h = np.zeros(k)
+    h[j0] = tyre.stiffness
+    if tyre.damping == 0.0:
+        return g, h
+    j1 = next((i for i, r in enumerate(model.inputs)
+               if r.wheel == tyre.wheel and r.signal == "velocity"), None)
+    if j1 is None:
+        raise ParameterError(
+            f"tyre {tyre.name!r}: it has damping ({tyre.damping:g} N s/m) but wheel "
+            f"{tyre.wheel} has no road-velocity input (the tyre damper's force acts "
+            "through it)")
+    rate_x = tyre.c @ a_bare
+    rate_u = tyre.c @ b_all
+    # columns through which forces act: the dampers' and every tyre's correction
+    loops = [*range(k, b_all.shape[1]),
+             *(next(i for i, r in enumerate(model.inputs)
+                    if r.wheel == t.wheel and r.signal == "displacement")
+               for t in model.tyres)]
+    size = float(np.linalg.norm(tyre.c)) * max(float(np.max(np.abs(b_all))), 1e-300)
+    if np.max(np.abs(rate_u[loops])) > 1e-12 * size:
+        raise ParameterError(
+            f"tyre {tyre.name!r}: the rate of its compression depends directly on a force "
+            "on the model (c B is not zero in a force's column); with tyre damping its "
+            "contact law would be an algebraic loop")
+    g = g + tyre.damping * rate_x
+    h = h + tyre.damping * rate_u[:k]
+    h[j1] += tyre.damping
+    return g, h
 
 
 def unilateral_plant(cp: ContractPlant, plant: HybridPlant, model, gravity: float,
@@ -552,15 +599,27 @@ def unilateral_plant(cp: ContractPlant, plant: HybridPlant, model, gravity: floa
     """``plant`` with each of ``model``'s tyres pushing on the road but never pulling.
 
     The plant's bare dynamics keep every tyre glued to the road. Each tyre adds a slot
-    whose variable is its dynamic force ``p = kt delta`` (the force over the static
-    load ``W = static_mass g`` a glued tyre would exert) and whose force, acting up on
-    the wheel, is the correction to unilateral contact: 0 while ``p > -W`` (contact),
-    ``-p - W`` below (the wheel flies: the total contact force ``W + p`` plus the
-    correction is 0, so gravity and the suspension alone act on it). The law is
-    continuous and piece-wise linear in ``p``, so each mode is linear and lift-off and
-    landing are events of the exact run. Every output that depends on the tyre's force
-    sees the correction (``<tyre>_force`` outputs become ``-W`` in flight), and each tyre
-    adds the output ``<tyre>_contact_force``, ``W + p`` plus the correction [N].
+    whose variable is its dynamic force ``p = kt delta + ct delta'`` (the force over
+    the static load ``W = static_mass g`` a glued tyre would exert; ``ct`` the tyre's
+    damping) and whose force, acting up on the wheel, is the correction to unilateral
+    contact: 0 while ``p > -W`` (contact), ``-p - W`` below (the wheel flies: the total
+    contact force ``W + p`` plus the correction is 0, so gravity and the suspension
+    alone act on it). The law is continuous and piece-wise linear in ``p``, so each
+    mode is linear and lift-off and landing are events of the exact run. Every output
+    that depends on the tyre's force sees the correction (``<tyre>_force`` outputs
+    become ``-W`` in flight), and each tyre adds the output ``<tyre>_contact_force``,
+    ``W + p`` plus the correction [N].
+
+    A tyre with damping also needs its compression ``W / kt + delta``: the damper can
+    bring ``W + p`` to zero while the tyre is still compressed, and the wheel lands
+    again only when the compression comes back through zero (where the force jumps
+    from 0 to ``ct delta'``). Such a tyre adds a second slot, its gate, whose variable
+    is ``delta`` (over the bump's height), whose force is always 0 and whose law has
+    two regions split at ``-W / kt``; wherever the gate is below, the mode takes the
+    flight piece of the force slot (:func:`~suspension_ctrl.hybrid.segments.build_mode`),
+    so the tyre is in contact only where ``delta > -W / kt`` and ``p > -W``
+    (:meth:`HybridPlant.in_contact`). With ``ct = 0`` the two conditions are one and no
+    gate is added.
 
     Parameters
     ----------
@@ -583,7 +642,8 @@ def unilateral_plant(cp: ContractPlant, plant: HybridPlant, model, gravity: floa
     Raises
     ------
     ParameterError
-        If the model has no tyre, or a tyre has damping (not handled by this slot).
+        If the model has no tyre, or a damped tyre's compression rate depends on a
+        force (an algebraic loop) or its wheel has no road-velocity input.
     """
     from suspension_ctrl.errors import ParameterError
     from suspension_ctrl.hybrid.dampers import PiecewiseAffine
@@ -597,52 +657,64 @@ def unilateral_plant(cp: ContractPlant, plant: HybridPlant, model, gravity: floa
     fscale = c0 * wref * height
     n_model = len(model.outputs)
     signals = list(plant.signals)
+    su = np.array([wref if r.signal == "velocity" else 1.0 for r in model.inputs])
+    a_bare, b_all = model.without_dampers()[:2]
     bf_cols, g_rows, h_rows, cf_cols = [], [], [], []
     out_c, out_d, out_cf, offsets, names = [], [], [], [], []
     contacts, laws, port_names, wheels = [], [], [], []
     p_out = plant.c.shape[0]
     for tyre in model.tyres:
-        if tyre.damping > 0:
-            raise ParameterError(
-                f"tyre {tyre.name!r}: unilateral contact with tyre damping is not handled; "
-                "give the tyre no damping")
         b_f, d_f = model.tyre_force_columns(tyre)
         j0 = signals.index((tyre.wheel, 0))
         load = tyre.static_mass * gravity / fscale
-        port = plant.n_ports + len(contacts)
+        port = plant.n_ports + len(port_names)
+        gp, hp_si = _tyre_force_rows(model, tyre, a_bare, b_all)
         bf_cols.append(b_f / t * c0)
-        g_rows.append(tyre.stiffness * tyre.c * t / (c0 * wref))
-        hp = np.zeros(len(signals))
-        hp[j0] = tyre.stiffness / (c0 * wref)
-        h_rows.append(hp)
+        g_rows.append(gp * t / (c0 * wref))
+        h_rows.append(hp_si * su / (c0 * wref))
         col = np.zeros(p_out)
         col[:n_model] = d_f * wref * c0
         cf_cols.append(col)
         law = PiecewiseAffine(np.array([-load]), np.array([-1.0, 0.0]),
                               np.array([-load, 0.0]), CONTACT_LABELS)
         laws.append({"during": law, "after": law})
-        contacts.append(TyreContact(tyre.name, port, None, load))
         port_names.append(tyre.name)
         wheels.append(tyre.wheel)
-        # the total contact force: the dynamic force kt (y + c x) with the correction,
+        gate = None
+        if tyre.damping > 0:
+            # the compression delta / hb = c T x~ + y / hb, no force; contact only above
+            # -W / (kt hb)
+            gate = plant.n_ports + len(port_names)
+            bf_cols.append(np.zeros(plant.n))
+            g_rows.append(tyre.c * t)
+            hg = np.zeros(len(signals))
+            hg[j0] = 1.0
+            h_rows.append(hg)
+            cf_cols.append(np.zeros(p_out))
+            edge = -tyre.static_mass * gravity / (tyre.stiffness * height)
+            gate_law = PiecewiseAffine(np.array([edge]), np.zeros(2), np.zeros(2),
+                                       GATE_LABELS)
+            laws.append({"during": gate_law, "after": gate_law})
+            port_names.append(f"{tyre.name}_gate")
+            wheels.append(tyre.wheel)
+        contacts.append(TyreContact(tyre.name, port, gate, load))
+        # the total contact force: the dynamic force p = G x + H u with the correction,
         # plus the static load
-        crow = tyre.stiffness * tyre.c * t  # q / hb of kt c x, with x = hb T x~
-        drow = np.zeros(len(signals))
-        drow[j0] = tyre.stiffness
         names.append(f"{tyre.name}_contact_force")
-        out_c.append(crow)
-        out_d.append(drow)
-        out_cf.append(len(contacts) - 1)
+        out_c.append(gp * t)  # q / hb of G x, with x = hb T x~
+        out_d.append(hp_si * su)
+        out_cf.append(port)
         offsets.append(load * fscale / height)
     nt = len(contacts)
+    ns = len(port_names)
     bf = np.hstack([plant.bf, np.column_stack(bf_cols)])
     g = np.vstack([plant.g, np.array(g_rows)])
     hh = np.vstack([plant.h, np.array(h_rows)])
     cf = np.hstack([plant.cf, np.column_stack(cf_cols)])
     # the new outputs: no damper force enters a tyre's force, its own correction does
-    cf_new = np.zeros((nt, plant.n_ports + nt))
+    cf_new = np.zeros((nt, plant.n_ports + ns))
     for i, k in enumerate(out_cf):
-        cf_new[i, plant.n_ports + k] = wref * c0
+        cf_new[i, k] = wref * c0
     c = np.vstack([plant.c, np.array(out_c)])
     dd = np.vstack([plant.d, np.array(out_d)])
     cf = np.vstack([cf, cf_new])

@@ -238,14 +238,31 @@ class Mode:
         return self.lo.size
 
 
+def active_regions(plant: HybridPlant, region: tuple[int, ...]) -> tuple[int, ...]:
+    """The region whose piece of its law each slot acts with in ``region``: its own,
+    but the flight piece (0) for a tyre's force slot whose gate is below (the tyre
+    clear of the road)."""
+    gated = [t.port for t in plant.tyres if t.gate is not None and region[t.gate] == 0]
+    if not gated:
+        return tuple(region)
+    return tuple(0 if p in gated else k for p, k in enumerate(region))
+
+
 def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine],
                region: tuple[int, ...], ratio: float) -> Mode:
     """Matrices of ``plant`` in ``phase`` with slot ``p`` in region ``region[p]`` of
-    ``laws[p]``."""
+    ``laws[p]``.
+
+    A tyre whose gate (:class:`~suspension_ctrl.hybrid.plants.TyreContact`) is in its
+    lower region is clear of the road: its force slot then acts with its flight piece
+    (region 0) whatever its own region, which still bounds the slot's variable (its
+    events are those of its own region).
+    """
     n = plant.n
     nport = plant.n_ports
-    s = np.array([float(law.slopes[k]) for law, k in zip(laws, region, strict=True)])
-    b = np.array([float(law.intercepts[k]) for law, k in zip(laws, region, strict=True)])
+    acting = active_regions(plant, region)
+    s = np.array([float(law.slopes[k]) for law, k in zip(laws, acting, strict=True)])
+    b = np.array([float(law.intercepts[k]) for law, k in zip(laws, acting, strict=True)])
     r = ratio
     bfs = plant.bf * s[None, :]
     cfs = plant.cf * s[None, :]
@@ -292,10 +309,10 @@ def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine]
             cfull = rows[:, :n]
             modal = (lam, vec, vinv, cfull @ vec, x0, shift_inv, cfull)
     if nport == 1:
-        label = laws[0].labels[region[0]]
+        label = laws[0].labels[acting[0]]
     else:
         label = ", ".join(f"{name}: {law.labels[k]}"
-                          for name, law, k in zip(plant.ports, laws, region, strict=True))
+                          for name, law, k in zip(plant.ports, laws, acting, strict=True))
     return Mode(phase.label, tuple(region), label, lo, hi, m, rows, modal, damped, freqs,
                 np.linalg.norm(rows[:nport], axis=1), max(float(np.linalg.norm(m, 2)), 1.0),
                 phase.rotating)
