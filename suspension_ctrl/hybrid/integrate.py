@@ -471,10 +471,12 @@ def _newton_root(seg, sign: float, edge: float, a: float, b: float, row: int = 0
             return t
         df = sign * rate
         step = t - f / df if df != 0 else np.nan
+        # converged when Newton's own step is at rounding (it may then touch the
+        # bracket's end: no bisection from there)
+        if abs(step - t) <= 2e-16 * max(abs(t), 1.0) or hi - lo <= 4e-16 * max(abs(t), 1.0):
+            return _exit_side(seg, idx, sign, edge, min(max(step, lo), hi), hi)
         if not (lo < step < hi):
             step = 0.5 * (lo + hi)
-        if abs(step - t) <= 2e-16 * max(abs(t), 1.0) or hi - lo <= 4e-16 * max(abs(t), 1.0):
-            return _exit_side(seg, idx, sign, edge, max(step, lo), hi)
         t = step
     return _exit_side(seg, idx, sign, edge, t, hi)
 
@@ -598,7 +600,7 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     rr, ii = np.nonzero(turns)
     if rr.size:
         def slope(a, t):
-            return seg.rows(rr[a] + npt, t, 1), seg.rows(rr[a] + npt, t, 2)
+            return seg.rows_pair(rr[a] + npt, t, 1)
 
         root, _, _, _ = bracketed_newton(
             slope, tau[ii], tau[ii + 1], dq[rr, ii], dq[rr, ii + 1],
@@ -638,18 +640,24 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     rows_u, cols_u = np.nonzero(up)
     rows_d, cols_d = np.nonzero(down)
     keep = np.zeros(tau.size - 1, bool)
+    # the cubic bounds of every pair (up and down) from both ends, in one evaluation
+    nu = rows_u.size
+    rr = np.concatenate([rows_u, rows_d])
+    cc = np.concatenate([cols_u, cols_d])
+    sg = np.concatenate([np.ones(nu), -np.ones(rows_d.size)])
+    q2 = np.concatenate([sg * q[rr, cc], sg * q[rr, cc + 1]])
+    dd = np.concatenate([sg * dq[rr, cc], -sg * dq[rr, cc + 1]])
+    c2 = np.concatenate([sg * d2[rr, cc], sg * d2[rr, cc + 1]])
+    both = cubic_max(q2, dd, c2, np.tile(m3[rr, cc], 2), np.tile(h[cc], 2))
+    top_all = np.minimum(both[:rr.size], both[rr.size:])
     pairs = []
-    for rr, cc, sgn, best in ((rows_u, cols_u, 1.0, hi_best), (rows_d, cols_d, -1.0, lo_best)):
-        if not rr.size:
+    for part, sgn, best in ((slice(0, nu), 1.0, hi_best), (slice(nu, None), -1.0, lo_best)):
+        r_p, c_p, top = rr[part], cc[part], top_all[part]
+        if not r_p.size:
             continue
-        qa, qb = sgn * q[rr, cc], sgn * q[rr, cc + 1]
-        da, db = sgn * dq[rr, cc], sgn * dq[rr, cc + 1]
-        ca, cb = sgn * d2[rr, cc], sgn * d2[rr, cc + 1]
-        w3, hh = m3[rr, cc], h[cc]
-        top = np.minimum(cubic_max(qa, da, ca, w3, hh), cubic_max(qb, -db, cb, w3, hh))
-        hit = top > sgn * best[rr] + noise[rr, 0]
-        keep[cc[hit]] = True
-        pairs.append((rr[hit], cc[hit], sgn, top[hit]))
+        hit = top > sgn * best[r_p] + noise[r_p, 0]
+        keep[c_p[hit]] = True
+        pairs.append((r_p[hit], c_p[hit], sgn, top[hit]))
     doubt = np.flatnonzero(keep)
     doubt = doubt[h[doubt] >= 1e-9 * max(abs(tau[-1]), 1.0)]
     if doubt.size == 0:

@@ -376,6 +376,19 @@ class ModalSegment:
             out = out + (self.q1[idx] * self.ir**order * np.exp(self.ir * tau)).real
         return out
 
+    def rows_pair(self, idx: np.ndarray, tau: np.ndarray, order: int
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`rows` of derivatives ``order`` and ``order + 1`` (``order >= 1``)."""
+        e = np.exp(self.lam[None, :] * tau[:, None])
+        ae = self.amp[idx] * e * self.lam[None, :] ** order
+        first = ae.sum(axis=1).real
+        second = (ae @ self.lam).real
+        if self.during:
+            z = self.q1[idx] * self.ir**order * np.exp(self.ir * tau)
+            first = first + z.real
+            second = second + (z * self.ir).real
+        return first, second
+
     def value_slope(self, row: int, tau: float) -> tuple[float, float]:
         """Row ``row`` and its rate at the local time ``tau``."""
         e = np.exp(self.lam * tau)
@@ -486,6 +499,18 @@ class ExpmSegment:
         rows = self._crow[order:order + k][:, idx, :]  # (K, T, n+3)
         return np.einsum("kt,kt->t", np.einsum("ktn,nt->kt", rows, w), coef)
 
+    def rows_pair(self, idx: np.ndarray, tau: np.ndarray, order: int
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`rows` of derivatives ``order`` and ``order + 1``."""
+        gi, d = self._split(tau)
+        w = self._states_at(gi)
+        k = self._NEAR_TERMS
+        coef = self._coef(d, k)
+        rows = self._crow[order:order + k + 1][:, idx, :]  # (K + 1, T, n+3)
+        terms = np.einsum("ktn,nt->kt", rows, w)
+        return (np.einsum("kt,kt->t", terms[:k], coef),
+                np.einsum("kt,kt->t", terms[1:], coef))
+
     def value_slope(self, row: int, tau: float) -> tuple[float, float]:
         """Row ``row`` and its rate at the local time ``tau``."""
         gi, d = self._split(np.array([tau]))
@@ -506,7 +531,9 @@ class ExpmSegment:
         idx, d = self._split(ta)
         dmax = np.maximum(np.abs(d), np.abs(d + (tb - ta)))
         w = self._states_at(idx)
-        terms = np.abs(np.einsum("kpn,nt->kpt", self._crow[order:order + self._TERMS], w))
+        rows = self._crow[order:order + self._TERMS]
+        terms = np.abs(rows.reshape(-1, rows.shape[2]) @ w).reshape(rows.shape[0],
+                                                                    rows.shape[1], -1)
         return np.einsum("kpt,kt->pt", terms, self._coef(dmax))
 
     def state(self, tau: float) -> np.ndarray:
