@@ -6,8 +6,9 @@ A quarter car (``ms`` 250 kg, ``mu`` 35 kg, ``ks`` 16 kN/m, ``cs`` 1000 N s/m, `
 wheel leaves the road. Peaks of the body and wheel accelerations, the travel and the
 total contact force, and each run's flights. Three ways:
 
-* exact: ``suspension_ctrl.hybrid.study.bump_peaks_sweep(..., contact="unilateral")``
-  (serial), every lift-off and landing a root of the exact segment;
+* exact: ``suspension_ctrl.hybrid.study.bump_peaks_sweep(..., outputs, contact=
+  "unilateral")`` (serial) on the four outputs the competitor reads, every lift-off and
+  landing a root of the exact segment;
 * competitor: ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-8, atol 1e-11) on the
   equations written from the physics (``tests/unilateral_reference.py``), in pieces
   between the road's kinks and terminal contact events, steps of at most 1 ms (so that
@@ -15,6 +16,8 @@ total contact force, and each run's flights. Three ways:
   intervals;
 * reference: the same at rtol 1e-11, atol 1e-14, with every sampled extreme refined by
   Brent's method, on every tenth speed.
+
+Both are timed in turn on blocks of 20 speeds, so that both see the same load.
 
 Goal (issue 14): the exact sweep at least 50 times cheaper than the competitor, at
 relative error <= 1e-9 against the reference. Run ``.venv/bin/python
@@ -70,15 +73,22 @@ def main() -> int:
     bump = VersedSineBump(height=HEIGHT, length=LENGTH)
     print(f"python {platform.python_version()}, {platform.machine()}; "
           f"{speeds.size} speeds {speeds[0]:g}-{speeds[-1]:g} m/s")
-    bump_peaks_sweep(qc, {}, bump, speeds[:2], contact="unilateral", progress=False)
-    t0 = time.perf_counter()
-    _, res = bump_peaks_sweep(qc, {}, bump, speeds, contact="unilateral", progress=False)
-    t_exact = time.perf_counter() - t0
-    exact = np.column_stack([res.columns[f"peak_{k}"] for k in KEYS])
-    flights = res.columns["lift_offs"]
-    t0 = time.perf_counter()
-    comp = [competitor(float(s)) for s in speeds]
-    t_comp = time.perf_counter() - t0
+    bump_peaks_sweep(qc, {}, bump, speeds[:2], KEYS, contact="unilateral", progress=False)
+    # blocks of speeds timed in turn, so that both see the same load on a shared machine
+    t_exact = t_comp = 0.0
+    exact_blocks, flight_blocks, comp = [], [], []
+    for block in np.array_split(speeds, max(speeds.size // 20, 1)):
+        t0 = time.perf_counter()
+        _, res = bump_peaks_sweep(qc, {}, bump, block, KEYS, contact="unilateral",
+                                  progress=False)
+        t_exact += time.perf_counter() - t0
+        exact_blocks.append(np.column_stack([res.columns[f"peak_{k}"] for k in KEYS]))
+        flight_blocks.append(res.columns["lift_offs"])
+        t0 = time.perf_counter()
+        comp += [competitor(float(s)) for s in block]
+        t_comp += time.perf_counter() - t0
+    exact = np.vstack(exact_blocks)
+    flights = np.concatenate(flight_blocks)
     comp_peaks = np.array([c[0] for c in comp])
     comp_flights = np.array([c[1] for c in comp])
     check = np.arange(0, speeds.size, 10)

@@ -57,18 +57,20 @@ def bracketed_newton(
 
 
 def cubic_max(q0: np.ndarray, d: np.ndarray, c: np.ndarray, m3: np.ndarray,
-               h: np.ndarray) -> np.ndarray:
-    """``max`` over ``0 <= s <= h`` of ``q0 + d s + c s^2/2 + m3 s^3/6`` (``m3 >= 0``)."""
+              h: np.ndarray) -> np.ndarray:
+    """``max`` over ``0 <= s <= h`` of ``q0 + d s + c s^2/2 + m3 s^3/6`` (``m3 >= 0``).
+
+    With ``m3 >= 0`` the only interior maximum is at the smaller root of the slope
+    ``d + c s + m3 s^2 / 2`` (``-d / c`` with ``c < 0`` when ``m3 = 0``).
+    """
     def f(x):
         return q0 + x * (d + x * (0.5 * c + x * m3 / 6.0))
 
     best = np.maximum(q0, f(h))
     disc = c * c - 2.0 * m3 * d
-    ok = disc >= 0
-    root = np.sqrt(np.where(ok, disc, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for sgn in (-1.0, 1.0):
-            x = np.where(m3 > 0, (-c + sgn * root) / m3, np.where(c != 0, -d / c, 0.0))
-            inside = ok & (x > 0) & (x < h) & np.isfinite(x)
-            best = np.where(inside, np.maximum(best, f(np.where(inside, x, 0.0))), best)
-    return best
+    cubic = m3 > 0
+    x = np.divide(-c - np.sqrt(np.maximum(disc, 0.0)), m3, out=np.full(q0.shape, -1.0),
+                  where=cubic)
+    np.divide(-d, c, out=x, where=~cubic & (c < 0))
+    inside = (disc >= 0) & (x > 0) & (x < h)
+    return np.where(inside, np.maximum(best, f(np.where(inside, x, 0.0))), best)

@@ -312,6 +312,26 @@ def _leaves(mode: Mode, w: np.ndarray, sign: float, port: int = 0) -> bool | Non
     return None
 
 
+#: :func:`_plant_tables` by the plant's identity (a sweep runs one plant at many speeds).
+_PLANT_TABLES: dict[int, tuple[HybridPlant, tuple]] = {}
+
+
+def _plant_tables(plant: HybridPlant) -> tuple[int, np.ndarray, np.ndarray]:
+    """The plant's hash (:meth:`HybridPlant.key`) and the energy norms of its output and
+    velocity rows, ``sqrt(c P^-1 c^T)``."""
+    hit = _PLANT_TABLES.get(id(plant))
+    if hit is not None and hit[0] is plant:
+        return hit[1]
+    pinv = np.linalg.inv(plant.energy)
+    norm_c = np.sqrt(np.abs(np.einsum("ij,jk,ik->i", plant.c, pinv, plant.c)))
+    norm_g = np.sqrt(np.abs(np.einsum("ij,jk,ik->i", plant.g, pinv, plant.g)))
+    tables = (plant.key(), norm_c, norm_g)
+    if len(_PLANT_TABLES) > 256:
+        _PLANT_TABLES.clear()
+    _PLANT_TABLES[id(plant)] = (plant, tables)
+    return tables
+
+
 class _Run:
     def __init__(self, plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]],
                  ratio: float, max_switches: int, phases: list[Phase]) -> None:
@@ -331,7 +351,6 @@ class _Run:
         self.max_switches = max_switches
         self.theta = 0.0
         self.settle_bound = np.full(len(plant.outputs), np.inf)
-        self.plant_key = plant.key()
         self.subdivisions = 0
         #: intervals left in doubt until the extremes are final (see :func:`_extremes`)
         self.deferred: list | None = []
@@ -342,10 +361,8 @@ class _Run:
         self.tmin = np.zeros((2, p))
         if plant.energy is None:
             raise ParameterError("the plant has no energy matrix: the run could not stop")
-        pinv = np.linalg.inv(plant.energy)
+        self.plant_key, norm_c, norm_g = _plant_tables(plant)
         after = self.phase_laws[-1]
-        norm_c = np.sqrt(np.abs(np.einsum("ij,jk,ik->i", plant.c, pinv, plant.c)))
-        norm_g = np.sqrt(np.abs(np.einsum("ij,jk,ik->i", plant.g, pinv, plant.g)))
         slopes = np.array([law.max_slope for law in after])
         jumps = np.array([law.jump for law in after])
         # a tyre in contact that cannot leave the road again exerts no correction
@@ -563,15 +580,50 @@ def _first_crossing(seg, tau, s, ds, sign, edge, limit, depth: int = 0,
     return _newton_root(seg, sign, edge, float(tau[i]), float(tau[i + 1]), row)
 
 
+#: Newton steps of :func:`_turn_roots` before the bracketed method takes over.
+_TURN_STEPS = 8
+
+
+def _turn_roots(seg, rows: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: np.ndarray,
+                ghi: np.ndarray) -> np.ndarray:
+    """Where the rate of row ``rows[i]`` of ``seg`` vanishes in ``[lo[i], hi[i]]`` (it
+    changes sign there: ``glo``, ``ghi``).
+
+    Newton's method from the regula-falsi point: on these short intervals (a twelfth of
+    the fastest period) it converges in a few steps; the value at the root is then
+    exact to rounding, its error being quadratic in the time's. Should an iterate leave
+    its bracket, or not settle, the bracketed method solves them all.
+    """
+    t = lo - glo * (hi - lo) / (ghi - glo)
+    for _ in range(_TURN_STEPS):
+        g, dg = seg.rows_pair(rows, t, 1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            new = t - g / dg
+        if not np.all((new >= lo) & (new <= hi)):
+            break
+        done = np.all(np.abs(new - t) <= 1e-12 * np.maximum(np.abs(new), 1.0))
+        t = new
+        if done:
+            return t
+    from suspension_ctrl.roots import bracketed_newton
+
+    def slope(a, tt):
+        return seg.rows_pair(rows[a], tt, 1)
+
+    return bracketed_newton(slope, lo, hi, glo, ghi, step_tol=1e-15, width_tol=4e-16,
+                            max_iter=40)[0]
+
+
 def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
-              d1: np.ndarray, t0: float, gaps: np.ndarray | None = None) -> None:
+              d1: np.ndarray, t0: float, gaps: np.ndarray | None = None,
+              d2: np.ndarray | None = None) -> None:
     """Update the running extremes with the segment's values on ``[tau[0], tau[-1]]``.
 
     ``tau`` is increasing; with ``gaps`` (a mask over its intervals) the intervals
     marked are not searched (they join separate sub-grids of intervals in doubt, which
     are refined together).
     """
-    from suspension_ctrl.roots import bracketed_newton, cubic_max
+    from suspension_ctrl.roots import cubic_max
 
     npt = run.nport
     q, dq = vals[npt:], d1[npt:]
@@ -599,13 +651,18 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     turns &= ~quiet
     rr, ii = np.nonzero(turns)
     if rr.size:
-        def slope(a, t):
-            return seg.rows_pair(rr[a] + npt, t, 1)
-
-        root, _, _, _ = bracketed_newton(
-            slope, tau[ii], tau[ii + 1], dq[rr, ii], dq[rr, ii + 1],
-            step_tol=1e-15, width_tol=4e-16, max_iter=40,
-        )
+        # a turn changes the phase's extremes only where the curvature bound lets it
+        # pass them: q <= max(q_a, q_b) + max|q''| h^2 / 8 on the interval
+        is_max = dq[rr, ii] > 0  # q' from + to -
+        ta_t, tb_t = tau[ii], tau[ii + 1]
+        reach = seg.bound(ta_t, tb_t, 2)[rr + npt, np.arange(rr.size)] * (
+            (tb_t - ta_t) ** 2 / 8.0)
+        qa_t, qb_t = q[rr, ii], q[rr, ii + 1]
+        live = np.where(is_max, np.maximum(qa_t, qb_t) + reach > run.vmax[phase_i, rr],
+                        np.minimum(qa_t, qb_t) - reach < run.vmin[phase_i, rr])
+        rr, ii = rr[live], ii[live]
+    if rr.size:
+        root = _turn_roots(seg, rr + npt, tau[ii], tau[ii + 1], dq[rr, ii], dq[rr, ii + 1])
         val = seg.rows(rr + npt, root, 0)
         for sgn, target, tt in ((1.0, run.vmax, run.tmax), (-1.0, run.vmin, run.tmin)):
             order = np.argsort(sgn * val)  # ascending; last write wins = most extreme
@@ -627,7 +684,7 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
         return
     h = tb - ta
     m3 = seg.bound(ta, tb, 3)[npt:]
-    d2 = seg.values(tau, 2)[npt:]
+    d2 = (seg.values(tau, 2) if d2 is None else d2)[npt:]
     noise = (_NOISE * seg.scale[npt:])[:, None]
     hi_best, lo_best = run.best()
     # cheap screen: the linear interpolant plus a curvature bound
@@ -730,7 +787,8 @@ def _refine(run: _Run, phase_i: int, seg, ta: np.ndarray, tb: np.ndarray, t0: fl
     sub.reshape(ta.size, -1)[:, -1] = tb
     joins = np.zeros(sub.size - 1, bool)
     joins[_SUBDIVIDE::_SUBDIVIDE + 1] = True
-    _extremes(run, phase_i, seg, sub, seg.values(sub, 0), seg.values(sub, 1), t0, joins)
+    vals, d1, d2 = seg.derivs(sub, 2)
+    _extremes(run, phase_i, seg, sub, vals, d1, t0, joins, d2=d2)
 
 
 
@@ -792,22 +850,22 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
             if not phase.final:
                 end_local = min(end_local, phase.end - theta)
             tau = _grid(seg, local, end_local)
-            vals = seg.values(tau, 0)
-            d1 = seg.values(tau, 1)
+            vals, d1, d2 = seg.derivs(tau, 2)
             hit = _first_exit(seg, tau, vals[:npt], d1[:npt], mode,
                               start_edges if local == 0.0 else None)
             if hit is not None:
                 t_hit = hit[0]
                 keep = tau < t_hit
-                tail = seg.values(np.array([t_hit]), 0), seg.values(np.array([t_hit]), 1)
+                tail = seg.derivs(np.array([t_hit]), 2)
                 tau_in = np.append(tau[keep], t_hit)
                 vals_in = np.hstack([vals[:, keep], tail[0]])
                 d1_in = np.hstack([d1[:, keep], tail[1]])
-                _extremes(run, phase_i, seg, tau_in, vals_in, d1_in, theta)
+                d2_in = np.hstack([d2[:, keep], tail[2]])
+                _extremes(run, phase_i, seg, tau_in, vals_in, d1_in, theta, d2=d2_in)
                 exit_hit = hit
                 local = t_hit
                 break
-            _extremes(run, phase_i, seg, tau, vals, d1, theta)
+            _extremes(run, phase_i, seg, tau, vals, d1, theta, d2=d2)
             local = end_local
             if not phase.final and theta + local >= phase.end * (1 - 1e-15):
                 break

@@ -349,6 +349,7 @@ class ModalSegment:
         self.abs_q1 = np.abs(self.q1)
         #: size of each row's terms: rounding noise is a few ulps of it
         self.scale = np.abs(self.q0) + self.abs_q1 + self.abs_amp.sum(axis=1)
+        self._amps: dict[int, np.ndarray] = {}
 
     def values(self, tau: np.ndarray, order: int = 0) -> np.ndarray:
         """Derivative ``order`` of every row at local times ``tau``: shape (rows, T)."""
@@ -362,6 +363,24 @@ class ModalSegment:
             out += (self.q1[:, None] * self.ir**order
                     * np.exp(self.ir * tau)[None, :]).real
         return out
+
+    def derivs(self, tau: np.ndarray, top: int = 2) -> list[np.ndarray]:
+        """:meth:`values` of orders ``0 .. top`` at once."""
+        tau = np.asarray(tau, float)
+        e = np.exp(self.lam[:, None] * tau[None, :])
+        p = self.amp.shape[0]
+        amps = self._amps.get(top)
+        if amps is None:
+            amps = self._amps[top] = np.vstack([self.amp * self.lam[None, :] ** k
+                                                for k in range(top + 1)])
+        out = (amps @ e).real
+        res = [out[k * p:(k + 1) * p] for k in range(top + 1)]
+        res[0] += self.q0[:, None]
+        if self.during:
+            z = self.q1[:, None] * np.exp(self.ir * tau)[None, :]
+            for k in range(top + 1):
+                res[k] += (z * self.ir**k).real
+        return res
 
     def rows(self, idx: np.ndarray, tau: np.ndarray, order: int) -> np.ndarray:
         """Derivative ``order`` of row ``idx[i]`` at ``tau[i]`` (element-wise)."""
@@ -462,6 +481,8 @@ class ExpmSegment:
 
     def _states_at(self, idx: np.ndarray) -> np.ndarray:
         need = int(idx.max()) + 1 if idx.size else 0
+        if need <= self._filled:
+            return self._grid[:, idx]
         if need > self._grid.shape[1]:
             grown = np.empty((self._grid.shape[0], max(2 * self._grid.shape[1], need)))
             grown[:, :self._filled] = self._grid[:, :self._filled]
@@ -477,8 +498,8 @@ class ExpmSegment:
         return idx, tau - idx * self.h
 
     def _coef(self, d: np.ndarray, terms: int | None = None) -> np.ndarray:
-        return d[None, :] ** np.arange(terms or self._TERMS)[:, None] / self._fact[
-            :terms or self._TERMS, None]
+        k = terms or self._TERMS
+        return d[None, :] ** _EXPONENTS[:k] / self._fact[:k, None]
 
     def values(self, tau: np.ndarray, order: int = 0) -> np.ndarray:
         """Derivative ``order`` (0-3) of every row at local times ``tau``."""
@@ -489,6 +510,16 @@ class ExpmSegment:
         rows = self._crow[order:order + k]  # (K, p, n+3)
         terms = (rows.reshape(-1, rows.shape[2]) @ w).reshape(k, rows.shape[1], -1)
         return np.einsum("kpt,kt->pt", terms, coef)
+
+    def derivs(self, tau: np.ndarray, top: int = 2) -> list[np.ndarray]:
+        """:meth:`values` of orders ``0 .. top`` at once."""
+        idx, d = self._split(tau)
+        w = self._states_at(idx)
+        k = self._NEAR_TERMS
+        coef = self._coef(d, k)
+        rows = self._crow[:top + k]
+        terms = (rows.reshape(-1, rows.shape[2]) @ w).reshape(top + k, rows.shape[1], -1)
+        return [np.einsum("kpt,kt->pt", terms[j:j + k], coef) for j in range(top + 1)]
 
     def rows(self, idx: np.ndarray, tau: np.ndarray, order: int) -> np.ndarray:
         """Derivative ``order`` of row ``idx[i]`` at ``tau[i]``."""
@@ -546,6 +577,9 @@ class ExpmSegment:
     def undamped_range(self) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
         raise NotImplementedError
 
+
+#: Powers of the series terms, as a column.
+_EXPONENTS = np.arange(64)[:, None]
 
 #: :func:`_expm_tables` of modes by identity (the modes themselves are cached).
 _EXPM_TABLES: dict[int, tuple[Mode, tuple]] = {}

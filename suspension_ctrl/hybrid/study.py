@@ -239,7 +239,7 @@ class _Prepared:
     bump height."""
 
     def __init__(self, model: object, dampers: object, bump: object, contact: str,
-                 gravity: float) -> None:
+                 gravity: float, outputs: Sequence[str] | None = None) -> None:
         import dataclasses
 
         self.ramp = not isinstance(bump, VersedSineBump) and callable(
@@ -276,10 +276,13 @@ class _Prepared:
         else:
             plant = dataclasses.replace(plant, energy=_energy(mdl, plant))
         self.plant = plant
+        self.outputs = None if outputs is None else tuple(outputs)
         self._by_height: dict[float, tuple] = {}
 
     def _for_height(self, hb: float) -> tuple:
         """The plant (delays not set), the laws and the output scales for height ``hb``."""
+        import dataclasses
+
         hit = self._by_height.get(hb)
         if hit is not None:
             return hit
@@ -303,6 +306,13 @@ class _Prepared:
             plant, tyre_laws = unilateral_plant(cp, plant, self.mdl, self.gravity, hb)
             laws += tyre_laws
             scales.update({f"{t.name}_contact_force": hb for t in plant.tyres})
+        if self.outputs is not None:  # only these are searched (and the contact forces)
+            keep = set(self.outputs) | {f"{t.name}_contact_force" for t in plant.tyres}
+            rows = [i for i, q in enumerate(plant.outputs) if q in keep]
+            plant = dataclasses.replace(
+                plant, c=plant.c[rows], d=plant.d[rows], cf=plant.cf[rows],
+                outputs=tuple(plant.outputs[i] for i in rows),
+                offset=None if plant.offset is None else plant.offset[rows])
         self._by_height[hb] = out = (plant, laws, scales)
         return out
 
@@ -334,7 +344,8 @@ class _Prepared:
             return _force_law_response(dataclasses.replace(cp, plant=plant), self.mdl,
                                        self.chosen[0], bump, speed)
         plant, laws, scales = self._for_height(hb)
-        plant = dataclasses.replace(plant, delays=delays)
+        if delays != plant.delays:
+            plant = dataclasses.replace(plant, delays=delays)
         if self.ramp:
             phases = ramp_phases(plant, knots * wref, heights / hb)
         from suspension_ctrl.blas import single_thread
@@ -398,7 +409,7 @@ def bump_peaks_kernel(speed: np.ndarray, model: object, dampers: object, bump: o
         out["lift_offs"] = np.empty(speed.size, int)
         out["airborne_time"] = np.empty(speed.size)
         out["min_contact_force"] = np.empty(speed.size)
-    prepared = _Prepared(model, dampers, bump, contact, gravity)
+    prepared = _Prepared(model, dampers, bump, contact, gravity, outputs)
     for i, s in enumerate(speed.tolist()):
         res = prepared.response(v.positive_scalar("speed", s))
         for o in outputs:
