@@ -623,8 +623,6 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
     marked are not searched (they join separate sub-grids of intervals in doubt, which
     are refined together).
     """
-    from suspension_ctrl.roots import cubic_max
-
     npt = run.nport
     q, dq = vals[npt:], d1[npt:]
     p = q.shape[0]
@@ -696,47 +694,33 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
         return
     rows_u, cols_u = np.nonzero(up)
     rows_d, cols_d = np.nonzero(down)
-    keep = np.zeros(tau.size - 1, bool)
-    # the cubic bounds of every pair (up and down) from both ends, in one evaluation
+    # every pair (up and down), its values signed so that the bound is on sgn q
     nu = rows_u.size
     rr = np.concatenate([rows_u, rows_d])
     cc = np.concatenate([cols_u, cols_d])
     sg = np.concatenate([np.ones(nu), -np.ones(rows_d.size)])
-    q2 = np.concatenate([sg * q[rr, cc], sg * q[rr, cc + 1]])
-    dd = np.concatenate([sg * dq[rr, cc], -sg * dq[rr, cc + 1]])
-    c2 = np.concatenate([sg * d2[rr, cc], sg * d2[rr, cc + 1]])
-    both = cubic_max(q2, dd, c2, np.tile(m3[rr, cc], 2), np.tile(h[cc], 2))
-    top_all = np.minimum(both[:rr.size], both[rr.size:])
-    pairs = []
-    for part, sgn, best in ((slice(0, nu), 1.0, hi_best), (slice(nu, None), -1.0, lo_best)):
-        r_p, c_p, top = rr[part], cc[part], top_all[part]
-        if not r_p.size:
-            continue
-        hit = top > sgn * best[r_p] + noise[r_p, 0]
-        keep[c_p[hit]] = True
-        pairs.append((r_p[hit], c_p[hit], sgn, top[hit]))
-    doubt = np.flatnonzero(keep)
-    doubt = doubt[h[doubt] >= 1e-9 * max(abs(tau[-1]), 1.0)]
-    if doubt.size == 0:
-        return
+    qa, qb = sg * q[rr, cc], sg * q[rr, cc + 1]
+    cand = _Doubt(phase_i, seg, t0, ta[cc], tb[cc], rr, sg, np.maximum(qa, qb) + b2[rr, cc],
+                  noise[rr, 0], qa, qb, sg * dq[rr, cc], sg * dq[rr, cc + 1],
+                  sg * d2[rr, cc], sg * d2[rr, cc + 1], m3[rr, cc])
     if run.deferred is not None:
         # while the run goes on its extremes only grow: an interval in doubt now is
         # searched once they are final (most of them, near a start from rest, are then
         # below the peak by far)
-        useful = np.zeros(tau.size - 1, bool)
-        useful[doubt] = True
-        for rr, cc, sgn, top in pairs:
-            sel = useful[cc]
-            run.deferred.append(_Doubt(phase_i, seg, t0, ta[cc[sel]], tb[cc[sel]], rr[sel],
-                                       sgn, top[sel], noise[rr[sel], 0]))
+        run.deferred.append(cand)
         return
-    _refine(run, phase_i, seg, ta[doubt], tb[doubt], t0)
+    a, b = _in_doubt(cand, hi_best, lo_best)
+    keep = (b - a) >= 1e-9 * max(abs(tau[-1]), 1.0)
+    if keep.any():
+        _refine(run, phase_i, seg, a[keep], b[keep], t0)
 
 
 @dataclass
 class _Doubt:
-    """Intervals of a segment whose cubic bound on one output exceeded the extremes
-    found when they were sampled: ``top`` is the bound on ``sgn q``."""
+    """Intervals ``[ta, tb]`` of a segment where the curvature bound ``reach`` on ``sgn
+    q`` of output ``rows`` exceeded the extremes found when they were sampled, with
+    what the cubic bound needs: the values, rates and second derivatives at both ends
+    (signed) and a bound ``m3`` on the third derivative."""
 
     phase_i: int
     seg: object
@@ -744,9 +728,37 @@ class _Doubt:
     ta: np.ndarray
     tb: np.ndarray
     rows: np.ndarray
-    sgn: float
-    top: np.ndarray
+    sgn: np.ndarray
+    reach: np.ndarray
     noise: np.ndarray
+    qa: np.ndarray
+    qb: np.ndarray
+    da: np.ndarray
+    db: np.ndarray
+    ca: np.ndarray
+    cb: np.ndarray
+    m3: np.ndarray
+
+
+def _in_doubt(dbt: _Doubt, hi_best: np.ndarray, lo_best: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """The intervals of ``dbt`` whose cubic Taylor bounds from either end (the third
+    derivative at most ``m3``) can pass the extremes ``hi_best``, ``lo_best``."""
+    from suspension_ctrl.roots import cubic_max
+
+    best = np.where(dbt.sgn > 0, hi_best[dbt.rows], -lo_best[dbt.rows]) + dbt.noise
+    on = np.flatnonzero(dbt.reach > best)
+    if not on.size:
+        return np.zeros(0), np.zeros(0)
+    h = dbt.tb[on] - dbt.ta[on]
+    both = cubic_max(np.concatenate([dbt.qa[on], dbt.qb[on]]),
+                     np.concatenate([dbt.da[on], -dbt.db[on]]),
+                     np.concatenate([dbt.ca[on], dbt.cb[on]]),
+                     np.tile(dbt.m3[on], 2), np.tile(h, 2))
+    top = np.minimum(both[:on.size], both[on.size:])
+    hit = on[top > best[on]]
+    a, idx = np.unique(dbt.ta[hit], return_index=True)
+    return a, dbt.tb[hit][idx]
 
 
 def _resolve_doubts(run: _Run) -> None:
@@ -757,13 +769,11 @@ def _resolve_doubts(run: _Run) -> None:
         by_seg.setdefault(id(dbt.seg), []).append(dbt)
     for group in by_seg.values():
         hi_best, lo_best = run.best()
-        ta, tb = [], []
-        for dbt in group:
-            best = hi_best if dbt.sgn > 0 else lo_best
-            still = dbt.top > dbt.sgn * best[dbt.rows] + dbt.noise
-            ta.append(dbt.ta[still])
-            tb.append(dbt.tb[still])
-        a, b = np.concatenate(ta), np.concatenate(tb)
+        found = [_in_doubt(dbt, hi_best, lo_best) for dbt in group]
+        a = np.concatenate([f[0] for f in found])
+        b = np.concatenate([f[1] for f in found])
+        keep = (b - a) >= 1e-9 * max(abs(b.max(initial=0.0)), 1.0)
+        a, b = a[keep], b[keep]
         if not a.size:
             continue
         a, idx = np.unique(a, return_index=True)

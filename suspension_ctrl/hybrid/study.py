@@ -380,7 +380,7 @@ def _force_law_response(cp, model: Model, damper: ForceLaw, bump: VersedSineBump
 
 
 #: Typical cost of one speed of :func:`bump_response` [s] (sets a sweep's chunk size).
-BUMP_SECONDS_PER_POINT = 2e-2
+BUMP_SECONDS_PER_POINT = 5e-3
 
 
 #: Columns a unilateral-contact sweep adds: flights of every tyre together, their
