@@ -190,3 +190,25 @@ def test_lift_off_speed_falls_with_gravity():
     assert _unilateral(bump="trapezoid", speed=3.25, gravity=9.81).lift_offs == 0
     light = _unilateral(bump="trapezoid", speed=3.25, gravity=2.0)
     assert light.lift_offs >= 1 and light.airborne_time > 0
+
+
+def test_peaks_stay_exact_on_a_coarse_search_grid(monkeypatch):
+    """Two samples per period of the fastest mode: the intervals left in doubt are
+    refined (the refinement runs), and the peaks still match DOP853."""
+    import suspension_ctrl.hybrid.integrate as integrate
+
+    calls = []
+    refine = integrate._refine
+
+    def counted(*args):
+        calls.append(args[3].size)
+        return refine(*args)
+
+    monkeypatch.setattr(integrate, "_SAMPLES_PER_PERIOD", 2)
+    monkeypatch.setattr(integrate, "_refine", counted)
+    res = _unilateral(speed=8.0)
+    assert calls, "the coarse grid left no interval in doubt: the test exercises nothing"
+    y, kinks = ref.road("versed-sine", LENGTH, HEIGHT, 8.0)
+    pieces, _, w_load = ref.simulate(MS, MU, KS, CS, KT, G, y, kinks, res.run_end)
+    peaks, _ = ref.peaks(pieces, MS, MU, KS, CS, KT, w_load, y)
+    np.testing.assert_allclose([res.peaks[k] for k in QC_KEYS], peaks, rtol=1e-9)

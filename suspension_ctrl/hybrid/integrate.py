@@ -709,7 +709,11 @@ def _extremes(run: _Run, phase_i: int, seg, tau: np.ndarray, vals: np.ndarray,
         # below the peak by far)
         run.deferred.append(cand)
         return
-    a, b = _in_doubt(cand, hi_best, lo_best)
+    hits = _in_doubt(cand, hi_best, lo_best)
+    if hits is None:
+        return
+    a, idx = np.unique(hits[0], return_index=True)
+    b = hits[1][idx]
     keep = (b - a) >= 1e-9 * max(abs(tau[-1]), 1.0)
     if keep.any():
         _refine(run, phase_i, seg, a[keep], b[keep], t0)
@@ -740,46 +744,62 @@ class _Doubt:
     m3: np.ndarray
 
 
-def _in_doubt(dbt: _Doubt, hi_best: np.ndarray, lo_best: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray]:
+#: The array fields of :class:`_Doubt`, in order.
+_DOUBT_ARRAYS = ("ta", "tb", "rows", "sgn", "reach", "noise", "qa", "qb", "da", "db", "ca",
+                 "cb", "m3")
+
+
+def _in_doubt(dbt: _Doubt, hi_best: np.ndarray, lo_best: np.ndarray,
+              owner: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """The intervals of ``dbt`` whose cubic Taylor bounds from either end (the third
-    derivative at most ``m3``) can pass the extremes ``hi_best``, ``lo_best``."""
+    derivative at most ``m3``) can pass the extremes ``hi_best``, ``lo_best``: their
+    ends and ``owner`` of each (``None`` when there is none)."""
     from suspension_ctrl.roots import cubic_max
 
     best = np.where(dbt.sgn > 0, hi_best[dbt.rows], -lo_best[dbt.rows]) + dbt.noise
     on = np.flatnonzero(dbt.reach > best)
     if not on.size:
-        return np.zeros(0), np.zeros(0)
+        return None
     h = dbt.tb[on] - dbt.ta[on]
     both = cubic_max(np.concatenate([dbt.qa[on], dbt.qb[on]]),
                      np.concatenate([dbt.da[on], -dbt.db[on]]),
                      np.concatenate([dbt.ca[on], dbt.cb[on]]),
                      np.tile(dbt.m3[on], 2), np.tile(h, 2))
-    top = np.minimum(both[:on.size], both[on.size:])
-    hit = on[top > best[on]]
-    a, idx = np.unique(dbt.ta[hit], return_index=True)
-    return a, dbt.tb[hit][idx]
+    hit = on[np.minimum(both[:on.size], both[on.size:]) > best[on]]
+    if not hit.size:
+        return None
+    return dbt.ta[hit], dbt.tb[hit], (np.zeros(hit.size, int) if owner is None
+                                      else owner[hit])
 
 
 def _resolve_doubts(run: _Run) -> None:
     """Search the intervals left in doubt against the run's final extremes."""
     pending, run.deferred = run.deferred or [], None
-    by_seg: dict[int, list[_Doubt]] = {}
-    for dbt in pending:
-        by_seg.setdefault(id(dbt.seg), []).append(dbt)
-    for group in by_seg.values():
-        hi_best, lo_best = run.best()
-        found = [_in_doubt(dbt, hi_best, lo_best) for dbt in group]
-        a = np.concatenate([f[0] for f in found])
-        b = np.concatenate([f[1] for f in found])
+    if not pending:
+        return
+    hi_best, lo_best = run.best()
+    # every segment's pairs screened together; their intervals then refined by segment
+    owner = np.concatenate([np.full(d.rows.size, k) for k, d in enumerate(pending)])
+    joined = _Doubt(0, None, 0.0, *(np.concatenate([getattr(d, f) for d in pending])
+                                     for f in _DOUBT_ARRAYS))
+    hits = _in_doubt(joined, hi_best, lo_best, owner)
+    if hits is None:
+        return
+    a_all, b_all, who = hits
+    by_seg: dict[int, list[int]] = {}
+    for k, dbt in enumerate(pending):
+        by_seg.setdefault(id(dbt.seg), []).append(k)
+    for ks in by_seg.values():
+        sel = np.isin(who, ks)
+        a, b = a_all[sel], b_all[sel]
         keep = (b - a) >= 1e-9 * max(abs(b.max(initial=0.0)), 1.0)
         a, b = a[keep], b[keep]
         if not a.size:
             continue
         a, idx = np.unique(a, return_index=True)
-        b = b[idx]
-        first = group[0]
-        _refine(run, first.phase_i, first.seg, a, b, first.t0)
+        first = pending[ks[0]]
+        _refine(run, first.phase_i, first.seg, a, b[idx], first.t0)
 
 
 def _refine(run: _Run, phase_i: int, seg, ta: np.ndarray, tb: np.ndarray, t0: float
