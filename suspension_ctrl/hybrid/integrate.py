@@ -46,7 +46,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.axes import Axes
 
-_SAMPLES_PER_PERIOD = 12
+_SAMPLES_PER_PERIOD = 8
 _CHUNK = 96
 #: After the bump, an undamped mode with several frequencies (no switch ends it) is
 #: followed for this many periods of its slowest frequency before the run gives up.
