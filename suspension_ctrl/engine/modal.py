@@ -326,6 +326,7 @@ class _Phase:
         self.const = np.ascontiguousarray(const.T).reshape(-1)
         self.margin = _MARGIN * (self.mag_t.sum(axis=0) + np.abs(self.const)) + 1e-300
         self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
+        self.curv_t = self.mag_t * self.speed_t**2
         speed2 = np.abs(self.lam) ** 2
         mag = np.abs(amp)
         self.curvature = mag * speed2[:, None, :]  # (P, J, K)
@@ -334,19 +335,18 @@ class _Phase:
         for k in range(1, n_comp):
             self.at_zero += amp[:, :, k].real
         self.grows = (self.lam.real > 0).any(axis=1)
-        # grid coefficients per point: rows (Re, Im of each component's exponential, its
-        # magnitude, 1) x columns (values, slopes, curvature bounds); see grid
-        nk = 2 * n_comp
-        coef = np.zeros((n_pts, 3 * n_comp + 1, 3 * n_out))
-        parts = coef[:, :nk].reshape(n_pts, n_comp, 2, 3 * n_out)
-        for cols, x in ((slice(0, n_out), amp), (slice(n_out, 2 * n_out),
-                                                 amp * self.lam[:, None, :])):
-            x = x.transpose(0, 2, 1)
-            parts[:, :, 0, cols] = x.real
-            parts[:, :, 1, cols] = -x.imag
-        coef[:, nk:-1, 2 * n_out:] = self.curvature.transpose(0, 2, 1)
-        coef[:, -1, :n_out] = const
-        coef[:, -1, 2 * n_out:] = self.margin.reshape(n_out, n_pts).T
+        self.lam0 = np.concatenate([self.lam, np.zeros((n_pts, 1))], axis=1)
+        # grid coefficients per point: rows (Re, -Im of each component's amplitude, then
+        # of the constant, a component of exponent 0) x columns (values, slopes), to
+        # multiply the exponentials' (Re, Im) pairs; see grid
+        x = np.zeros((n_pts, n_comp + 1, 2 * n_out), complex)
+        x[:, :n_comp, :n_out] = amp.transpose(0, 2, 1)
+        x[:, :n_comp, n_out:] = (amp * self.lam[:, None, :]).transpose(0, 2, 1)
+        x[:, n_comp, :n_out] = const
+        coef = np.empty((n_pts, n_comp + 1, 2, 2 * n_out))
+        coef[:, :, 0] = x.real
+        np.negative(x.imag, out=coef[:, :, 1])
+        coef = coef.reshape(n_pts, 2 * n_comp + 2, 2 * n_out)
         self.coef = coef
         self.amp = amp
 
@@ -399,6 +399,35 @@ class _Phase:
             out[k] = w.sum(axis=0)
         return out
 
+    def window_bound(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                     size: int) -> np.ndarray:
+        """``h^2/8`` times a bound on ``|q''|`` over the whole window ``[lo, hi]`` of each
+        of points ``pts`` (``size`` intervals of width ``h``), plus the rounding
+        allowance (twice where a component grows), shape ``(len(pts), J)``.
+
+        Each component's magnitude is largest at one end of the window, so it bounds
+        :meth:`interval_bound` on each of the window's intervals.
+        """
+        rate = self.lam[pts].real
+        e = np.exp(rate * np.where(rate <= 0, lo[:, None], hi[:, None]))  # (g, K)
+        h = (hi - lo) / size
+        out = np.matmul(self.curvature[pts], e[:, :, None])[:, :, 0]
+        out *= (0.125 * h * h)[:, None]
+        out += self.margin.reshape(self.n_out, -1).T[pts] * (1.0 + self.grows[pts])[:, None]
+        return out
+
+    def interval_bound(self, items: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """``h^2/8`` times ``sum_k |amp_k| |lambda_k|^2 max|exp(lambda_k t)|`` over ``[a,
+        a + h]`` (``b = a + h``), a bound on ``h^2/8 |q''|`` there, plus the rounding
+        allowance (twice where a component grows), for items ``items``."""
+        h = b - a
+        rate = np.take(self.rate_t, items, axis=1)
+        w = np.take(self.curv_t, items, axis=1) * np.exp(rate * np.where(rate <= 0, a, b))
+        out = w.sum(axis=0)
+        out *= 0.125 * h * h
+        out += self.margin[items] * (1.0 + self.grows[self.item_p[items]])
+        return out
+
     def exact_points(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Every output of points ``pts`` at times ``t`` (1-D), shape ``(len(pts), J)``."""
         e = np.exp(self.lam[pts] * t[:, None])
@@ -409,76 +438,59 @@ class _Phase:
         return out
 
     def grid(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, size: int,
-             shared: bool = False, bounds: bool = True) -> np.ndarray:
+             shared: bool = False) -> np.ndarray:
         """Values and slopes of every output of points ``pts`` on uniform grids.
 
         The grid of point ``pts[i]`` is ``lo[i] + (hi[i] - lo[i]) k / size``, ``k = 0
         .. size``; see :meth:`_basis` for its exponentials. With ``shared``, the points
         have the same exponents and grids, whose exponentials are then computed once.
 
-        With ``bounds``, also ``h^2/8`` times ``sum_k |amp_k| |lambda_k|^2 |exp(lambda_k
-        t)|`` at the samples, plus the rounding allowance, from the same matrix product;
-        over an interval this bound on ``|q''|`` is largest at its earlier end where
-        every component decays.
-
         Returns
         -------
         ndarray
-            Shape ``(size + 1, len(pts), 3 J)``: at each sample the values of the ``J``
-            outputs, their slopes and (with ``bounds``, else zero) their bounds.
+            Shape ``(size + 1, len(pts), 2 J)``: at each sample the values of the ``J``
+            outputs and their slopes.
         """
         if shared:
-            basis = self._basis(pts[:1], lo[:1], hi[:1], size, bounds)[0].T
+            basis = self._basis(pts[:1], lo[:1], hi[:1], size)[0]
         else:
-            basis = self._basis(pts, lo, hi, size, bounds).transpose(0, 2, 1)
+            basis = self._basis(pts, lo, hi, size)
         out = np.empty((size + 1, pts.size, self.coef.shape[2]))
         np.matmul(basis, np.take(self.coef, pts, axis=0), out=out.transpose(1, 0, 2))
         return out
 
-    def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, size: int,
-               bounds: bool = True) -> np.ndarray:
-        """Real and imaginary parts of the exponentials on the grids, ``h^2/8`` times
-        their magnitudes (with ``bounds``, else zero) and a row of ones, shape ``(g, 3 K
-        + 1, size + 1)``; see :func:`_exp_runs`."""
-        g = pts.size
+    def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+               size: int) -> np.ndarray:
+        """Real and imaginary parts of the components' exponentials on the grids, and of
+        the constant's (1 and 0), shape ``(g, size + 1, 2 K + 2)``; see
+        :func:`_exp_runs`."""
         n1 = size + 1
         block = min(n1, 64)
         h = (hi - lo) / size
-        starts = lo[:, None, None] + (block * h)[:, None, None] * np.arange(-(-n1 // block))
-        lam = self.lam[pts]
-        n_comp = lam.shape[1]
-        basis = np.empty((g, 3 * n_comp + 1, n1))
-        e = _exp_runs(lam, h, starts, block, n1)
-        basis[:, 0:2 * n_comp:2] = e.real
-        basis[:, 1:2 * n_comp:2] = e.imag
-        basis[:, 2 * n_comp:-1] = (_exp_runs(lam.real, h, starts, block, n1, h * h / 8.0)
-                                   if bounds else 0.0)
-        basis[:, -1] = 1.0
-        return basis
+        starts = lo[:, None] + (block * h)[:, None] * np.arange(-(-n1 // block))
+        return _exp_runs(self.lam0[pts], h, starts, block, n1).view(float)
 
 
-def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int, n1: int,
-              scale: np.ndarray | None = None) -> np.ndarray:
-    """``scale exp(rate (lo + k h))``, ``k < n1``, shape ``(g, K, n1)``, for ``rate`` of
-    shape ``(g, K)`` (real or complex).
+def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
+              n1: int) -> np.ndarray:
+    """``exp(rate (lo + k h))``, ``k < n1``, shape ``(g, n1, K)``, for ``rate`` of shape
+    ``(g, K)`` (real or complex).
 
     Sample ``k = B u + v`` (``v < B``) is ``exp(rate starts[u])``, computed directly,
     times ``exp(rate v h)``, a running product of fewer than ``B`` factors (``B`` is at
-    most 64, so within some hundred ulps). ``starts`` has shape ``(g, 1, U)``, ``starts[u]
+    most 64, so within some hundred ulps). ``starts`` has shape ``(g, U)``, ``starts[u]
     = lo + B u h``.
     """
     g, n_comp = rate.shape
-    zv = np.empty((g, n_comp, block), rate.dtype)
-    zv[:, :, 0] = 1.0
-    zv[:, :, 1:] = np.exp(rate * h[:, None])[:, :, None]
-    np.multiply.accumulate(zv, axis=2, out=zv)
-    zu = np.exp(rate[:, :, None] * starts)  # (g, K, U)
-    if scale is not None:
-        zu *= scale[:, None, None]
-    if zu.shape[2] == 1:
+    zv = np.empty((g, block, n_comp), rate.dtype)
+    zv[:, 0] = 1.0
+    zv[:, 1:] = np.exp(rate * h[:, None])[:, None, :]
+    np.multiply.accumulate(zv, axis=1, out=zv)
+    zu = np.exp(starts[:, :, None] * rate[:, None, :])  # (g, U, K)
+    if zu.shape[1] == 1:
         zv *= zu
-        return zv[:, :, :n1]
-    return (zu[:, :, :, None] * zv[:, :, None, :]).reshape(g, n_comp, -1)[:, :, :n1]
+        return zv[:, :n1]
+    return (zu[:, :, None, :] * zv[:, None, :, :]).reshape(g, -1, n_comp)[:, :n1]
 
 
 def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
@@ -777,46 +789,45 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 vmax, vmin = val.max(axis=0), val.min(axis=0)
                 best_hi[it] = np.maximum(best_hi[it], vmax)
                 best_lo[it] = np.minimum(best_lo[it], vmin)
-                # near an extreme: the larger |q - mid| at an interval's ends plus its
-                # bound reaches half, with [mid - half, mid + half] the range of values
-                # to reach
+                # near an extreme: an interval's max is at most the larger end value plus
+                # h^2/8 max|q''| over it, its min at least the smaller less that, which
+                # must reach the values known to be reached (top) or passed (bottom);
+                # first with the window's bound on |q''| (b0)
                 top, bottom = _targets(magnitude[it], floor[it], vmax, vmin)
-                mid, half = 0.5 * (top + bottom), 0.5 * (top - bottom)
-                dev = np.subtract(val, mid)
-                np.abs(dev, out=dev)
-                far = np.maximum(dev[:-1], dev[1:])
-                far += vs[:-1, :, 2 * nj:]
-                grows = ph.grows[pts[sel]]
-                grow = _where(grows)
-                if grow.size:
-                    far[:, grow] += vs[1:, grow, 2 * nj:]
-                flat = _where(far >= half)
+                b0 = ph.window_bound(pts[sel], lo[sel], hi[sel], size)
+                near = val >= top - b0
+                near |= val <= bottom + b0
+                flat = _where(near[:-1] | near[1:])
                 # of these, the intervals where q' changes sign or may vanish inside
                 # (with |q'''| <= |lambda|_max max|q''|); flat indices into (size, g, J)
                 ii, row = np.divmod(flat, sel.size * nj)
                 gi = row // nj
-                at_vs = flat + ii * (2 * nj * sel.size) + gi * (2 * nj)  # into (size + 1, g, 3 J)
+                at_vs = flat + ii * (nj * sel.size) + gi * nj  # into (size + 1, g, 2 J)
                 vs_flat = vs.reshape(-1)
-                nxt = 3 * nj * sel.size
+                nxt = 2 * nj * sel.size
                 da, db = vs_flat[at_vs + nj], vs_flat[at_vs + (nxt + nj)]
-                s2 = vs_flat[at_vs + 2 * nj]
-                if grow.size:
-                    s2 = np.where(grows[gi], s2 + vs_flat[at_vs + (nxt + 2 * nj)], s2)
                 item = it.reshape(-1)[row]
                 noise = ph.noise[item]
                 h = ((hi[sel] - lo[sel]) / size)[gi]
-                m3 = s2 * (8.0 / (h * h)) * ph.fastest[item]
+                m3 = b0.reshape(-1)[row] * (8.0 / (h * h)) * ph.fastest[item]
                 keep = _where((da * db < 0) | (np.abs(da) <= noise)
-                                      | (np.abs(db) <= noise)
-                                      | _chord_may_vanish(da, db, m3, h, noise))
+                              | (np.abs(db) <= noise)
+                              | _chord_may_vanish(da, db, m3, h, noise))
                 gi, ii, at_vs = gi[keep], ii[keep], at_vs[keep]
                 lo_g, span = lo[sel][gi], (hi[sel] - lo[sel])[gi]
                 parts.append((item[keep], lo_g + span * frac[ii], lo_g + span * frac[ii + 1],
-                              vs_flat[at_vs], vs_flat[at_vs + nxt], da[keep], db[keep],
-                              s2[keep]))
+                              vs_flat[at_vs], vs_flat[at_vs + nxt], da[keep], db[keep]))
     if not parts:
         return np.zeros(0, int), np.zeros(0), np.zeros(0)
-    item, a, b, qa, qb, da, db, s2 = (np.concatenate(x) for x in zip(*parts, strict=True))
+    item, a, b, qa, qb, da, db = (np.concatenate(x) for x in zip(*parts, strict=True))
+    # the interval's own bound on |q''|: the chord test again with it
+    h = b - a
+    noise = ph.noise[item]
+    s2 = ph.interval_bound(item, a, b)
+    keep = _where((da * db < 0) | (np.abs(da) <= noise) | (np.abs(db) <= noise)
+                  | _chord_may_vanish(da, db, s2 * (8.0 / (h * h)) * ph.fastest[item], h,
+                                      noise))
+    item, a, b, qa, qb, da, db, s2 = (x[keep] for x in (item, a, b, qa, qb, da, db, s2))
     h = b - a
     noise = ph.noise[item]
     zero_a, zero_b = np.abs(da) <= noise, np.abs(db) <= noise
@@ -875,7 +886,7 @@ def _subdivide(ph: _Phase, item: np.ndarray, a: np.ndarray,
     n_pts, nj = ph.n_points, ph.n_out
     p = ph.item_p[item]
     first, inv = _unique_models(np.column_stack([p.astype(float), a, b]))
-    vs = ph.grid(p[first], a[first], b[first], _SUBDIVISIONS, bounds=False)
+    vs = ph.grid(p[first], a[first], b[first], _SUBDIVISIONS)
     jl = item // n_pts
     t = a[:, None] + (b - a)[:, None] * (np.arange(_SUBDIVISIONS + 1) / _SUBDIVISIONS)
     val, der = vs[:, inv, jl].T, vs[:, inv, nj + jl].T
@@ -1003,16 +1014,15 @@ def _coarse_extremes(ph: _Phase, modes: tuple[np.ndarray, ...], size: int,
     group = model
     for mode in modes:
         group = group * n_comp + mode
-    coef = ph.coef[:, :, :nj]
     for key in np.unique(group):
         sel = _where(group == key)
         p = sel[:1]
         basis = np.concatenate(
-            [ph._basis(p, np.zeros(1), TWO_PI / np.abs(ph.lam[p, mode[p]]), size,
-                       False)[0].T
+            [ph._basis(p, np.zeros(1), TWO_PI / np.abs(ph.lam[p, mode[p]]), size)[0]
              for mode in modes], axis=0)
         vals = np.empty((basis.shape[0], sel.size, nj))
-        np.matmul(basis, np.take(coef, sel, axis=0), out=vals.transpose(1, 0, 2))
+        np.matmul(basis, np.take(ph.coef, sel, axis=0)[:, :, :nj],
+                  out=vals.transpose(1, 0, 2))
         hi, lo = vals.max(axis=0), vals.min(axis=0)
         marg = ph.margin[ph.items_of(sel)]
         top[sel] = hi - marg
