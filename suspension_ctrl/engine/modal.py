@@ -334,8 +334,13 @@ class _Phase:
         self.at_zero = self.const_p + amp[:, :, 0].real  # q(0), (P, J)
         for k in range(1, n_comp):
             self.at_zero += amp[:, :, k].real
-        self.grows = (self.lam.real > 0).any(axis=1)
+        self.rate_p = np.ascontiguousarray(self.lam.real)
+        self.grows = (self.rate_p > 0).any(axis=1)
         self.lam0 = np.concatenate([self.lam, np.zeros((n_pts, 1))], axis=1)
+        # rounding allowance of the bounds on h^2/8 |q''| (twice where a component grows,
+        # whose bound is taken at both ends), (P, J)
+        self.allowance_t = self.margin * (1.0 + np.tile(self.grows, n_out))
+        self.allowance = np.ascontiguousarray(self.allowance_t.reshape(n_out, n_pts).T)
         # grid coefficients per point: rows (Re, -Im of each component's amplitude, then
         # of the constant, a component of exponent 0) x columns (values, slopes), to
         # multiply the exponentials' (Re, Im) pairs; see grid
@@ -400,7 +405,7 @@ class _Phase:
         return out
 
     def window_bound(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                     size: int) -> np.ndarray:
+                     size: np.ndarray) -> np.ndarray:
         """``h^2/8`` times a bound on ``|q''|`` over the whole window ``[lo, hi]`` of each
         of points ``pts`` (``size`` intervals of width ``h``), plus the rounding
         allowance (twice where a component grows), shape ``(len(pts), J)``.
@@ -408,12 +413,15 @@ class _Phase:
         Each component's magnitude is largest at one end of the window, so it bounds
         :meth:`interval_bound` on each of the window's intervals.
         """
-        rate = self.lam[pts].real
+        rate = np.take(self.rate_p, pts, axis=0)
         e = np.exp(rate * np.where(rate <= 0, lo[:, None], hi[:, None]))  # (g, K)
         h = (hi - lo) / size
-        out = np.matmul(self.curvature[pts], e[:, :, None])[:, :, 0]
+        curv = np.take(self.curvature, pts, axis=0)
+        out = curv[:, :, 0] * e[:, :1]
+        for k in range(1, e.shape[1]):
+            out += curv[:, :, k] * e[:, k:k + 1]
         out *= (0.125 * h * h)[:, None]
-        out += self.margin.reshape(self.n_out, -1).T[pts] * (1.0 + self.grows[pts])[:, None]
+        out += np.take(self.allowance, pts, axis=0)
         return out
 
     def interval_bound(self, items: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -425,7 +433,7 @@ class _Phase:
         w = np.take(self.curv_t, items, axis=1) * np.exp(rate * np.where(rate <= 0, a, b))
         out = w.sum(axis=0)
         out *= 0.125 * h * h
-        out += self.margin[items] * (1.0 + self.grows[self.item_p[items]])
+        out += self.allowance_t[items]
         return out
 
     def exact_points(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -774,6 +782,8 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 "light) or the bump is too long for the model's fastest mode"
             )
         it_all = ph.items_of(pts)
+        # h^2/8 times a bound on |q''| over each point's whole window, (points, J)
+        b0_all = ph.window_bound(pts, lo, hi, sizes)
         group = (model + 1) * (int(sizes.max()) + 1) + sizes
         for key in np.unique(group):
             sel_all = _where(group == key)
@@ -792,9 +802,9 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 # near an extreme: an interval's max is at most the larger end value plus
                 # h^2/8 max|q''| over it, its min at least the smaller less that, which
                 # must reach the values known to be reached (top) or passed (bottom);
-                # first with the window's bound on |q''| (b0)
+                # first with the window's bound on |q''|
                 top, bottom = _targets(magnitude[it], floor[it], vmax, vmin)
-                b0 = ph.window_bound(pts[sel], lo[sel], hi[sel], size)
+                b0 = b0_all[sel]
                 near = val >= top - b0
                 near |= val <= bottom + b0
                 flat = _where(near[:-1] | near[1:])
@@ -806,30 +816,38 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 vs_flat = vs.reshape(-1)
                 nxt = 2 * nj * sel.size
                 da, db = vs_flat[at_vs + nj], vs_flat[at_vs + (nxt + nj)]
-                item = it.reshape(-1)[row]
-                noise = ph.noise[item]
-                h = ((hi[sel] - lo[sel]) / size)[gi]
-                m3 = b0.reshape(-1)[row] * (8.0 / (h * h)) * ph.fastest[item]
-                keep = _where((da * db < 0) | (np.abs(da) <= noise)
-                              | (np.abs(db) <= noise)
-                              | _chord_may_vanish(da, db, m3, h, noise))
+                it_f = it.reshape(-1)
+                noise = ph.noise[it_f]
+                sure = da * db < 0
+                sure |= np.abs(da) <= noise[row]
+                sure |= np.abs(db) <= noise[row]
+                k = _where(~sure)
+                h = (hi[sel] - lo[sel]) / size
+                m3 = (b0 * (8.0 / (h * h))[:, None]).reshape(-1) * ph.fastest[it_f]
+                sure[k] = _chord_may_vanish(da[k], db[k], m3[row[k]], h[gi[k]],
+                                            noise[row[k]])
+                keep = _where(sure)
                 gi, ii, at_vs = gi[keep], ii[keep], at_vs[keep]
                 lo_g, span = lo[sel][gi], (hi[sel] - lo[sel])[gi]
-                parts.append((item[keep], lo_g + span * frac[ii], lo_g + span * frac[ii + 1],
-                              vs_flat[at_vs], vs_flat[at_vs + nxt], da[keep], db[keep]))
+                parts.append((it_f[row[keep]], lo_g + span * frac[ii],
+                              lo_g + span * frac[ii + 1], vs_flat[at_vs],
+                              vs_flat[at_vs + nxt], da[keep], db[keep]))
     if not parts:
         return np.zeros(0, int), np.zeros(0), np.zeros(0)
     item, a, b, qa, qb, da, db = (np.concatenate(x) for x in zip(*parts, strict=True))
-    # the interval's own bound on |q''|: the chord test again with it
+    # the interval's own bound on |q''|: the chord test again with it where q' keeps
+    # its sign
     h = b - a
     noise = ph.noise[item]
     s2 = ph.interval_bound(item, a, b)
-    keep = _where((da * db < 0) | (np.abs(da) <= noise) | (np.abs(db) <= noise)
-                  | _chord_may_vanish(da, db, s2 * (8.0 / (h * h)) * ph.fastest[item], h,
-                                      noise))
-    item, a, b, qa, qb, da, db, s2 = (x[keep] for x in (item, a, b, qa, qb, da, db, s2))
-    h = b - a
-    noise = ph.noise[item]
+    sure = (da * db < 0) | (np.abs(da) <= noise) | (np.abs(db) <= noise)
+    k = _where(~sure)
+    sure[k] = _chord_may_vanish(da[k], db[k], s2[k] * (8.0 / (h[k] * h[k]))
+                                * ph.fastest[item[k]], h[k], noise[k])
+    if not sure.all():
+        keep = _where(sure)
+        item, a, b, qa, qb, da, db, s2, h, noise = (
+            x[keep] for x in (item, a, b, qa, qb, da, db, s2, h, noise))
     zero_a, zero_b = np.abs(da) <= noise, np.abs(db) <= noise
     cand_i = [item[zero_a], item[zero_b]]
     cand_t = [a[zero_a], b[zero_b]]
