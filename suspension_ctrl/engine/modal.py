@@ -336,23 +336,20 @@ class _Phase:
             self.at_zero += amp[:, :, k].real
         self.rate_p = np.ascontiguousarray(self.lam.real)
         self.grows = (self.rate_p > 0).any(axis=1)
-        self.lam0 = np.concatenate([self.lam, np.zeros((n_pts, 1))], axis=1)
+        self.lam_conj = np.conj(self.lam)
         # rounding allowance of the bounds on h^2/8 |q''| (twice where a component grows,
         # whose bound is taken at both ends), (P, J)
         self.allowance_t = self.margin * (1.0 + np.tile(self.grows, n_out))
         self.allowance = np.ascontiguousarray(self.allowance_t.reshape(n_out, n_pts).T)
-        # grid coefficients per point: rows (Re, -Im of each component's amplitude, then
-        # of the constant, a component of exponent 0) x columns (values, slopes), to
-        # multiply the exponentials' (Re, Im) pairs; see grid
-        x = np.zeros((n_pts, n_comp + 1, 2 * n_out), complex)
-        x[:, :n_comp, :n_out] = amp.transpose(0, 2, 1)
-        x[:, :n_comp, n_out:] = (amp * self.lam[:, None, :]).transpose(0, 2, 1)
-        x[:, n_comp, :n_out] = const
-        coef = np.empty((n_pts, n_comp + 1, 2, 2 * n_out))
-        coef[:, :, 0] = x.real
-        np.negative(x.imag, out=coef[:, :, 1])
-        coef = coef.reshape(n_pts, 2 * n_comp + 2, 2 * n_out)
-        self.coef = coef
+        # grid coefficients per point, transposed: columns (values, slopes) x rows (Re,
+        # Im of each component's amplitude, then of the constant, a component of
+        # exponent 0), to multiply the conjugate exponentials' (Re, Im) pairs; see grid
+        x = np.empty((n_pts, 2 * n_out, n_comp + 1), complex)
+        x[:, :n_out, :n_comp] = amp
+        np.multiply(amp, self.lam[:, None, :], out=x[:, n_out:, :n_comp])
+        x[:, :n_out, n_comp] = const
+        x[:, n_out:, n_comp] = 0.0
+        self.coef_t = x.view(float)  # (P, 2 J, 2 K + 2)
         self.amp = amp
 
     @property
@@ -463,26 +460,29 @@ class _Phase:
             basis = self._basis(pts[:1], lo[:1], hi[:1], size)[0]
         else:
             basis = self._basis(pts, lo, hi, size)
-        out = np.empty((size + 1, pts.size, self.coef.shape[2]))
-        np.matmul(basis, np.take(self.coef, pts, axis=0), out=out.transpose(1, 0, 2))
+        out = np.empty((size + 1, pts.size, self.coef_t.shape[1]))
+        np.matmul(basis, np.take(self.coef_t, pts, axis=0).transpose(0, 2, 1),
+                  out=out.transpose(1, 0, 2))
         return out
 
     def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                size: int) -> np.ndarray:
-        """Real and imaginary parts of the components' exponentials on the grids, and of
-        the constant's (1 and 0), shape ``(g, size + 1, 2 K + 2)``; see
-        :func:`_exp_runs`."""
+        """Real and imaginary parts of the conjugate components' exponentials on the
+        grids, then 1 and 0 (the constant's), shape ``(g, size + 1, 2 K + 2)``; see
+        :func:`_exp_runs`. With the coefficients' real and imaginary parts, ``Re(c
+        exp(lambda t)) = Re c Re e + Im c Im conj(e)``."""
         n1 = size + 1
         block = min(n1, 64)
         h = (hi - lo) / size
         starts = lo[:, None] + (block * h)[:, None] * np.arange(-(-n1 // block))
-        return _exp_runs(self.lam0[pts], h, starts, block, n1).view(float)
+        return _exp_runs(np.take(self.lam_conj, pts, axis=0), h, starts, block, n1,
+                         True).view(float)
 
 
 def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
-              n1: int) -> np.ndarray:
+              n1: int, one: bool = False) -> np.ndarray:
     """``exp(rate (lo + k h))``, ``k < n1``, shape ``(g, n1, K)``, for ``rate`` of shape
-    ``(g, K)`` (real or complex).
+    ``(g, K)`` (real or complex), and with ``one`` a last column of ones.
 
     Sample ``k = B u + v`` (``v < B``) is ``exp(rate starts[u])``, computed directly,
     times ``exp(rate v h)``, a running product of fewer than ``B`` factors (``B`` is at
@@ -490,15 +490,21 @@ def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
     = lo + B u h``.
     """
     g, n_comp = rate.shape
+    n_u = starts.shape[1]
     zv = np.empty((g, block, n_comp), rate.dtype)
     zv[:, 0] = 1.0
     zv[:, 1:] = np.exp(rate * h[:, None])[:, None, :]
     np.multiply.accumulate(zv, axis=1, out=zv)
     zu = np.exp(starts[:, :, None] * rate[:, None, :])  # (g, U, K)
-    if zu.shape[1] == 1:
-        zv *= zu
-        return zv[:, :n1]
-    return (zu[:, :, None, :] * zv[:, None, :, :]).reshape(g, -1, n_comp)[:, :n1]
+    out = np.empty((g, n_u * block, n_comp + one), rate.dtype)
+    if n_u == 1:
+        np.multiply(zv, zu, out=out[:, :, :n_comp])
+    else:
+        np.multiply(zu[:, :, None, :], zv[:, None, :, :],
+                    out=out.reshape(g, n_u, block, -1)[..., :n_comp])
+    if one:
+        out[:, :, n_comp] = 1.0
+    return out[:, :n1]
 
 
 def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
@@ -1039,7 +1045,7 @@ def _coarse_extremes(ph: _Phase, modes: tuple[np.ndarray, ...], size: int,
             [ph._basis(p, np.zeros(1), TWO_PI / np.abs(ph.lam[p, mode[p]]), size)[0]
              for mode in modes], axis=0)
         vals = np.empty((basis.shape[0], sel.size, nj))
-        np.matmul(basis, np.take(ph.coef, sel, axis=0)[:, :, :nj],
+        np.matmul(basis, np.take(ph.coef_t, sel, axis=0)[:, :nj].transpose(0, 2, 1),
                   out=vals.transpose(1, 0, 2))
         hi, lo = vals.max(axis=0), vals.min(axis=0)
         marg = ph.margin[ph.items_of(sel)]
