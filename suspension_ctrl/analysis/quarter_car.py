@@ -7,6 +7,7 @@ displacements over ``hb``, tyre force over ``kt hb``.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -144,10 +145,20 @@ def normalised_matrices(
     zeta: np.ndarray, mass_ratio: float, stiffness_ratio: float
 ) -> tuple[np.ndarray, ...]:
     """Normalised ``(A, B, C, D)`` stacked over ``zeta`` (``ms = 1``, ``wn1 = 1``)."""
-    out = [QuarterCar.from_ratios(zeta=float(z), mass_ratio=mass_ratio,
-                                  stiffness_ratio=stiffness_ratio).matrices(normalised=True)
+    out = [_car_matrices(float(z), float(mass_ratio), float(stiffness_ratio))
            for z in np.atleast_1d(zeta)]
     return tuple(np.stack(x) for x in zip(*out, strict=True))
+
+
+@functools.lru_cache(maxsize=1024)
+def _car_matrices(zeta: float, mass_ratio: float,
+                  stiffness_ratio: float) -> tuple[np.ndarray, ...]:
+    """Normalised ``(A, B, C, D)`` of one car (read-only: shared by the cache)."""
+    mats = QuarterCar.from_ratios(zeta=zeta, mass_ratio=mass_ratio,
+                                  stiffness_ratio=stiffness_ratio).matrices(normalised=True)
+    for x in mats:
+        x.flags.writeable = False
+    return mats
 
 
 #: Typical cost of one quarter-car spectrum point [s] (sets a sweep's chunk size).

@@ -468,43 +468,42 @@ class _Phase:
     def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                size: int) -> np.ndarray:
         """Real and imaginary parts of the conjugate components' exponentials on the
-        grids, then 1 and 0 (the constant's), shape ``(g, size + 1, 2 K + 2)``; see
-        :func:`_exp_runs`. With the coefficients' real and imaginary parts, ``Re(c
-        exp(lambda t)) = Re c Re e + Im c Im conj(e)``."""
+        grids, then 1 and 0 (the constant's), shape ``(g, size + 1, 2 K + 2)`` (a view
+        of a sample-major array); see :func:`_exp_runs`. With the coefficients' real and
+        imaginary parts, ``Re(c exp(lambda t)) = Re c Re e + Im c Im conj(e)``."""
         n1 = size + 1
         block = min(n1, 64)
         h = (hi - lo) / size
-        starts = lo[:, None] + (block * h)[:, None] * np.arange(-(-n1 // block))
-        return _exp_runs(np.take(self.lam_conj, pts, axis=0), h, starts, block, n1,
-                         True).view(float)
+        starts = lo + (block * h) * np.arange(-(-n1 // block))[:, None]
+        e = _exp_runs(np.take(self.lam_conj, pts, axis=0), h, starts, block, n1, True)
+        return e.view(float).transpose(1, 0, 2)
 
 
 def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
               n1: int, one: bool = False) -> np.ndarray:
-    """``exp(rate (lo + k h))``, ``k < n1``, shape ``(g, n1, K)``, for ``rate`` of shape
+    """``exp(rate (lo + k h))``, ``k < n1``, shape ``(n1, g, K)``, for ``rate`` of shape
     ``(g, K)`` (real or complex), and with ``one`` a last column of ones.
 
     Sample ``k = B u + v`` (``v < B``) is ``exp(rate starts[u])``, computed directly,
     times ``exp(rate v h)``, a running product of fewer than ``B`` factors (``B`` is at
-    most 64, so within some hundred ulps). ``starts`` has shape ``(g, U)``, ``starts[u]
+    most 64, so within some hundred ulps). ``starts`` has shape ``(U, g)``, ``starts[u]
     = lo + B u h``.
     """
     g, n_comp = rate.shape
-    n_u = starts.shape[1]
-    zv = np.empty((g, block, n_comp), rate.dtype)
-    zv[:, 0] = 1.0
-    zv[:, 1:] = np.exp(rate * h[:, None])[:, None, :]
-    np.multiply.accumulate(zv, axis=1, out=zv)
-    zu = np.exp(starts[:, :, None] * rate[:, None, :])  # (g, U, K)
-    out = np.empty((g, n_u * block, n_comp + one), rate.dtype)
-    if n_u == 1:
-        np.multiply(zv, zu, out=out[:, :, :n_comp])
-    else:
-        np.multiply(zu[:, :, None, :], zv[:, None, :, :],
-                    out=out.reshape(g, n_u, block, -1)[..., :n_comp])
+    n_u = starts.shape[0]
+    zv = np.empty((block, g, n_comp), rate.dtype)
+    zv[0] = 1.0
+    if block > 1:
+        z = np.exp(rate * h[:, None])
+        zv[1] = z
+        for v in range(2, block):
+            np.multiply(zv[v - 1], z, out=zv[v])
+    zu = np.exp(starts[:, :, None] * rate)  # (U, g, K)
+    out = np.empty((n_u * block, g, n_comp + one), rate.dtype)
+    np.multiply(zu[:, None], zv[None], out=out.reshape(n_u, block, g, -1)[..., :n_comp])
     if one:
         out[:, :, n_comp] = 1.0
-    return out[:, :n1]
+    return out[:n1]
 
 
 def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
@@ -528,15 +527,22 @@ def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
 def _chord_may_vanish(da: np.ndarray, db: np.ndarray, m3: np.ndarray, h: np.ndarray,
                       noise: np.ndarray) -> np.ndarray:
     """Whether ``q'`` (``da``, ``db`` at the ends of an interval of width ``h``, of one
-    sign or zero) may vanish inside given ``|q'''| <= m3``.
+    sign or zero) may vanish inside given ``|q'''| <= m3``; see :func:`_gap_may_vanish`.
+    """
+    sgn = np.where(da != 0, np.sign(da), np.sign(db))
+    return _gap_may_vanish(sgn * da, sgn * db, m3, h, noise)
+
+
+def _gap_may_vanish(ua: np.ndarray, ub: np.ndarray, m3: np.ndarray, h: np.ndarray,
+                    noise: np.ndarray) -> np.ndarray:
+    """Whether ``q'`` may vanish inside an interval of width ``h`` given ``|q'''| <=
+    m3``, where ``ua``, ``ub`` >= 0 are its ends' values times the sign they share.
 
     ``q'`` keeps above its chord less ``m3 s (h - s)/2``: it can reach zero (to within
     ``noise``) only where that parabola does.
     """
-    sgn = np.where(da != 0, np.sign(da), np.sign(db))
-    ua, ub = sgn * da, sgn * db
     m3 = np.maximum(m3, 1e-300)
-    x = np.clip(0.5 * h - (ub - ua) / (m3 * h), 0.0, h)
+    x = np.minimum(np.maximum(0.5 * h - (ub - ua) / (m3 * h), 0.0), h)
     return ua + (ub - ua) * x / h - 0.5 * m3 * x * (h - x) <= noise
 
 
@@ -682,19 +688,22 @@ def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: n
             moved, x = np.abs(x_new - x), x_new
         ok = ((np.abs(x) * ph.fastest[item[a]] <= 0.02)
               & (moved <= 4.0 * _EPS * np.maximum(np.abs(ta + x), 1e-300)))
+        # q at ta + x from its Taylor polynomial (kept where converged)
+        v = d[_TAYLOR] * x
+        for k in range(_TAYLOR - 1, 0, -1):
+            v += d[k]
+            v *= x
+        v += d[0]
+        if ok.all():
+            t_out[a] = ta + x
+            v_out[a] = v
+            active = a[:0]
+            break
         fin = a[ok]
-        xo = x[ok]
-        dk = d[:, ok]
-        v = dk[_TAYLOR].copy()
-        for k in range(_TAYLOR - 1, -1, -1):
-            v *= xo
-            v += dk[k]
-        t_out[fin] = ta[ok] + xo
-        v_out[fin] = v
+        t_out[fin] = ta[ok] + x[ok]
+        v_out[fin] = v[ok]
         t[a] = np.clip(ta + x, lo_a, hi_a)
         active = a[~ok]
-        if active.size == 0:
-            break
     if active.size:
         t_out[active] = t[active]
         v_out[active] = ph.value(item[active], t[active])
@@ -824,14 +833,15 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 da, db = vs_flat[at_vs + nj], vs_flat[at_vs + (nxt + nj)]
                 it_f = it.reshape(-1)
                 noise = ph.noise[it_f]
+                ua, ub = np.abs(da), np.abs(db)
                 sure = da * db < 0
-                sure |= np.abs(da) <= noise[row]
-                sure |= np.abs(db) <= noise[row]
+                sure |= ua <= noise[row]
+                sure |= ub <= noise[row]
                 k = _where(~sure)
                 h = (hi[sel] - lo[sel]) / size
                 m3 = (b0 * (8.0 / (h * h))[:, None]).reshape(-1) * ph.fastest[it_f]
-                sure[k] = _chord_may_vanish(da[k], db[k], m3[row[k]], h[gi[k]],
-                                            noise[row[k]])
+                sure[k] = _gap_may_vanish(ua[k], ub[k], m3[row[k]], h[gi[k]],
+                                          noise[row[k]])
                 keep = _where(sure)
                 gi, ii, at_vs = gi[keep], ii[keep], at_vs[keep]
                 lo_g, span = lo[sel][gi], (hi[sel] - lo[sel])[gi]
@@ -846,10 +856,11 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
     h = b - a
     noise = ph.noise[item]
     s2 = ph.interval_bound(item, a, b)
-    sure = (da * db < 0) | (np.abs(da) <= noise) | (np.abs(db) <= noise)
+    ua, ub = np.abs(da), np.abs(db)
+    sure = (da * db < 0) | (ua <= noise) | (ub <= noise)
     k = _where(~sure)
-    sure[k] = _chord_may_vanish(da[k], db[k], s2[k] * (8.0 / (h[k] * h[k]))
-                                * ph.fastest[item[k]], h[k], noise[k])
+    sure[k] = _gap_may_vanish(ua[k], ub[k], s2[k] * (8.0 / (h[k] * h[k]))
+                              * ph.fastest[item[k]], h[k], noise[k])
     if not sure.all():
         keep = _where(sure)
         item, a, b, qa, qb, da, db, s2, h, noise = (
@@ -929,10 +940,18 @@ def _subdivide(ph: _Phase, item: np.ndarray, a: np.ndarray,
     zi, zj = np.nonzero(~pos & ~neg)
     il = item[li]
     tl = t[li, lj + 1]
+    t_lo, t_hi = t[li, lj], t[li, lj + 2]
+    # up to 20 Newton steps; a start that a step leaves unchanged stays so
+    act = np.arange(li.size)
     for _ in range(20 if li.size else 0):
-        _, s1, s2 = ph.derivs(il, tl, 3)
+        ta = tl[act]
+        _, s1, s2 = ph.derivs(il[act], ta, 3)
         with np.errstate(divide="ignore", invalid="ignore"):
-            tl = np.clip(tl - np.where(s2 != 0, s1 / s2, 0.0), t[li, lj], t[li, lj + 2])
+            tn = np.clip(ta - np.where(s2 != 0, s1 / s2, 0.0), t_lo[act], t_hi[act])
+        tl[act] = tn
+        act = act[tn != ta]
+        if not act.size:
+            break
     return (np.concatenate([il, item[zi]]), np.concatenate([tl, t[zi, zj]])), brackets
 
 
