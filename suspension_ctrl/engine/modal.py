@@ -336,7 +336,7 @@ class _Phase:
             self.at_zero += amp[:, :, k].real
         self.rate_p = np.ascontiguousarray(self.lam.real)
         self.grows = (self.rate_p > 0).any(axis=1)
-        self.lam_conj = np.conj(self.lam)
+        self.lam_conj = np.concatenate([np.conj(self.lam), np.zeros((n_pts, 1))], axis=1)
         # rounding allowance of the bounds on h^2/8 |q''| (twice where a component grows,
         # whose bound is taken at both ends), (P, J)
         self.allowance_t = self.margin * (1.0 + np.tile(self.grows, n_out))
@@ -468,29 +468,29 @@ class _Phase:
     def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                size: int) -> np.ndarray:
         """Real and imaginary parts of the conjugate components' exponentials on the
-        grids, then 1 and 0 (the constant's), shape ``(g, size + 1, 2 K + 2)`` (a view
-        of a sample-major array); see :func:`_exp_runs`. With the coefficients' real and
-        imaginary parts, ``Re(c exp(lambda t)) = Re c Re e + Im c Im conj(e)``."""
+        grids, then of the constant's (a component of exponent 0, so 1 and 0), shape
+        ``(g, size + 1, 2 K + 2)`` (a view of a sample-major array); see
+        :func:`_exp_runs`. With the coefficients' real and imaginary parts, ``Re(c
+        exp(lambda t)) = Re c Re e + Im c Im conj(e)``."""
         n1 = size + 1
         block = min(n1, 64)
         h = (hi - lo) / size
         starts = lo + (block * h) * np.arange(-(-n1 // block))[:, None]
-        e = _exp_runs(np.take(self.lam_conj, pts, axis=0), h, starts, block, n1, True)
+        e = _exp_runs(np.take(self.lam_conj, pts, axis=0), h, starts, block, n1)
         return e.view(float).transpose(1, 0, 2)
 
 
 def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
-              n1: int, one: bool = False) -> np.ndarray:
+              n1: int) -> np.ndarray:
     """``exp(rate (lo + k h))``, ``k < n1``, shape ``(n1, g, K)``, for ``rate`` of shape
-    ``(g, K)`` (real or complex), and with ``one`` a last column of ones.
+    ``(g, K)`` (real or complex).
 
     Sample ``k = B u + v`` (``v < B``) is ``exp(rate starts[u])``, computed directly,
     times ``exp(rate v h)``, a running product of fewer than ``B`` factors (``B`` is at
     most 64, so within some hundred ulps). ``starts`` has shape ``(U, g)``, ``starts[u]
-    = lo + B u h``.
+    = lo + B u h``. A zero rate gives exactly 1.
     """
     g, n_comp = rate.shape
-    n_u = starts.shape[0]
     zv = np.empty((block, g, n_comp), rate.dtype)
     zv[0] = 1.0
     if block > 1:
@@ -499,11 +499,11 @@ def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
         for v in range(2, block):
             np.multiply(zv[v - 1], z, out=zv[v])
     zu = np.exp(starts[:, :, None] * rate)  # (U, g, K)
-    out = np.empty((n_u * block, g, n_comp + one), rate.dtype)
-    np.multiply(zu[:, None], zv[None], out=out.reshape(n_u, block, g, -1)[..., :n_comp])
-    if one:
-        out[:, :, n_comp] = 1.0
-    return out[:n1]
+    out = np.empty((n1, g, n_comp), rate.dtype)
+    for u in range(starts.shape[0]):
+        k = min(block, n1 - u * block)
+        np.multiply(zv[:k], zu[u], out=out[u * block:u * block + k])
+    return out
 
 
 def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
