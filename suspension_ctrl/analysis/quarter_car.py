@@ -183,7 +183,7 @@ def quarter_car_kernel(ratio: np.ndarray, zeta: np.ndarray, mass_ratio: float,
     a, b, c, d = normalised_matrices(zu, mass_ratio, stiffness_ratio)
     rows = [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()]
     c, d = c[:, rows], d[:, rows]
-    m = modal.modal_response(a[iz], b[iz], c[iz], d[iz], ratio[order])
+    m = modal.modal_response(a[iz], b[iz], c[iz], d[iz], ratio[order], models=iz)
     to_tau = ratio / modal.TWO_PI
     out = {}
     # only the tyre force's least value is wanted signed; of the others, max |q|

@@ -188,7 +188,8 @@ def _check_resonance(a: np.ndarray, lam: np.ndarray, cond_vec: np.ndarray,
 
 
 def modal_response(
-    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, ratio: np.ndarray
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, ratio: np.ndarray,
+    models: np.ndarray | None = None,
 ) -> ModalBumpResponse:
     """Modal form of the bump response of ``P`` linear models.
 
@@ -202,6 +203,9 @@ def modal_response(
         and ``y'`` (``m = 2``).
     ratio : ndarray, shape (P,)
         Frequency ratios ``r = w / wn`` [-].
+    models : ndarray of int, shape (P,), optional
+        Each point's model, when the caller knows it: points of one model must have
+        identical matrices. Found by comparing the matrices otherwise.
 
     Returns
     -------
@@ -217,7 +221,11 @@ def modal_response(
     a, b, c, d = (np.asarray(x, float) for x in (a, b, c, d))
     n = a.shape[-1]
     u0, u1 = _inputs(b.shape[-1], r)
-    first, inv = _unique_models(a, b, c, d)
+    if models is None:
+        first, inv = _unique_models(a, b, c, d)
+    else:
+        _, first, inv = np.unique(models, return_index=True, return_inverse=True)
+        inv = inv.ravel()
     au, bu, cu, du = a[first], b[first], c[first], d[first]
     lam_u, vec_u = np.linalg.eig(au)
     cond = np.linalg.cond(vec_u)
