@@ -114,3 +114,70 @@ def test_no_heavy_imports_at_module_level(path):
             names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
         assert not any(n == h or n.startswith(h + ".") for n in names for h in heavy), names
 
+
+
+def test_grid_exponentials_and_bounds():
+    """The grid's exponentials against ``numpy.exp`` (the constant's exactly 1), its
+    values and slopes against the modal sum, and the window's bound on ``h^2/8 |q''|``
+    against each interval's bound and the curvature sampled densely."""
+    rng = np.random.default_rng(11)
+    n_pts, n_out, n_comp = 7, 3, 3
+    lam = (rng.uniform(-1.5, 0.3, (n_pts, n_comp))
+           + 1j * rng.uniform(0.2, 9.0, (n_pts, n_comp)))
+    amp = (rng.standard_normal((n_pts, n_out, n_comp))
+           + 1j * rng.standard_normal((n_pts, n_out, n_comp)))
+    const = rng.standard_normal((n_pts, n_out))
+    ph = modal._Phase(lam, amp, const)
+    pts = np.arange(n_pts)
+    for size in (8, 24, 64, 100):
+        lo = rng.uniform(0.0, 2.0, n_pts)
+        hi = lo + rng.uniform(0.5, 6.0, n_pts)
+        t = lo[:, None] + (hi - lo)[:, None] * (np.arange(size + 1) / size)
+        e = ph._basis(pts, lo, hi, size)  # (P, size + 1, 2 K + 2)
+        want = np.exp(np.conj(lam)[:, None, :] * t[:, :, None])
+        got = e[..., 0:2 * n_comp:2] + 1j * e[..., 1:2 * n_comp:2]
+        assert np.all(np.abs(got - want) <= 1e-13 * np.abs(want))
+        assert np.all(e[..., 2 * n_comp] == 1.0) and np.all(e[..., 2 * n_comp + 1] == 0.0)
+        vs = ph.grid(pts, lo, hi, size)  # (size + 1, P, 2 J)
+        w = amp[:, None, :, :] * np.exp(lam[:, None, None, :] * t[:, :, None, None])
+        scale = (np.abs(w).sum(axis=3) + np.abs(const)[:, None, :]) * (1.0 + np.abs(lam).max())
+        err_v = np.abs(vs[:, :, :n_out].transpose(1, 0, 2) - (const[:, None, :]
+                                                              + w.sum(axis=3).real))
+        err_s = np.abs(vs[:, :, n_out:].transpose(1, 0, 2)
+                       - (w * lam[:, None, None, :]).sum(axis=3).real)
+        assert np.all(err_v <= 1e-13 * scale) and np.all(err_s <= 1e-13 * scale)
+        b0 = ph.window_bound(pts, lo, hi, np.full(n_pts, size))  # (P, J)
+        items = ph.items_of(pts)  # (P, J)
+        h = (hi - lo) / size
+        for i in range(size):
+            a_i, b_i = t[:, i], t[:, i + 1]
+            s2 = ph.interval_bound(items.ravel(), np.repeat(a_i, n_out),
+                                   np.repeat(b_i, n_out)).reshape(n_pts, n_out)
+            assert np.all(s2 <= b0 * (1.0 + 1e-12))
+            # |q''| on the interval, sampled
+            ts = a_i[:, None] + (b_i - a_i)[:, None] * np.linspace(0.0, 1.0, 33)
+            q2 = (amp[:, None, :, :] * lam[:, None, None, :] ** 2
+                  * np.exp(lam[:, None, None, :] * ts[:, :, None, None])).sum(axis=3).real
+            assert np.all(np.abs(q2).max(axis=1) * (h * h / 8.0)[:, None] <= s2)
+
+
+def test_gap_test_is_the_chord_test_for_slopes_of_one_sign():
+    rng = np.random.default_rng(3)
+    da = rng.standard_normal(2000)
+    db = np.abs(rng.standard_normal(2000)) * np.sign(da)
+    m3 = rng.uniform(0.0, 50.0, 2000)
+    h = rng.uniform(0.01, 1.0, 2000)
+    noise = np.full(2000, 1e-3)
+    np.testing.assert_array_equal(modal._gap_may_vanish(np.abs(da), np.abs(db), m3, h, noise),
+                                  modal._chord_may_vanish(da, db, m3, h, noise))
+
+
+def test_given_models_change_nothing():
+    """The quarter-car models named by the caller give what comparing them gives."""
+    cases = [(r, z) for r in (0.3, 1.7, 9.0) for z in (0.4, 0.1, 0.4)]
+    a, b, c, d, r = stacked(cases)
+    ids = np.array([{0.4: 5, 0.1: 2}[z] for _, z in cases])
+    m1 = modal.modal_response(a, b, c, d, r)
+    m2 = modal.modal_response(a, b, c, d, r, models=ids)
+    for f in ("lam", "q0", "forced", "during", "after"):
+        np.testing.assert_array_equal(getattr(m1, f), getattr(m2, f), err_msg=f)
