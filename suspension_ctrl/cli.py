@@ -61,6 +61,18 @@ MODEL.json is an ``sdof``, ``quarter-car``, ``half-car`` or ``state-space`` mode
 (:mod:`suspension_ctrl.files`); a damper given instead of a damping coefficient
 is solved by the hybrid layer.
 
+``peaks --model ... --tyre disc:RADIUS|patch:LENGTH`` drives the model by the effective
+road a rigid disc of radius RADIUS, or the mean over the whole contact length LENGTH, follows
+over the bump (:mod:`suspension_ctrl.roads.envelope`, sampled within 1e-6 of the bump's
+height), solved by the same exact engines; times stay measured from the wheel centre
+reaching the bump's start. ``--tyre point`` (the default) is point contact.
+
+``suspension-ctrl effective-road --bump versed-sine:LENGTH:HEIGHT|trapezoid:LENGTH:HEIGHT[:TOP]
+--tyre disc:RADIUS|patch:LENGTH|point --position LIST --format json`` prints one row per
+position, ``{"position", "height"}``: the wheel centre's position from the bump's start
+[m] (negative before it) and the effective road's height [m] there (a disc: its centre's
+height above the undisturbed road minus RADIUS, 0 on the flat road).
+
 ``spectrum`` and ``peaks`` take ``--workers N`` (``N`` local processes) or
 ``--scheduler tcp://HOST:PORT`` (a Dask cluster, with the ``distributed`` extra) and
 print exactly the serial run's rows (:mod:`suspension_ctrl.sweep`). Each of their rows
@@ -216,6 +228,13 @@ def _probe_scheduler(address: str) -> None:
     asyncio.run(asyncio.wait_for(probe(), SCHEDULER_TIMEOUT + 1.0))
 
 
+def _tyre_option(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--tyre point|disc:RADIUS|patch:LENGTH`` (see :func:`_tyre_road`)."""
+    parser.add_argument("--tyre", default=None, metavar="point|disc:RADIUS|patch:LENGTH",
+                        help=f"{what}: point contact (default), a rigid disc of radius "
+                        "RADIUS or the mean over the contact length LENGTH [m]")
+
+
 def _build_parser() -> _Parser:
     parser = _Parser(prog=PROG, description="Exact shock response of vehicle suspensions.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -261,9 +280,30 @@ def _build_parser() -> _Parser:
     pk.add_argument("--height", type=float, default=None, help="SDOF: bump height [m]")
     pk.add_argument("--length", type=float, default=None, help="SDOF: bump length [m]")
     pk.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
+    pk.add_argument("--contact", default="bilateral", choices=["bilateral", "unilateral"],
+                    help="with --model: the tyre stays on the road (bilateral, default) or "
+                    "pushes but never pulls (unilateral: the wheel can leave the road; rows "
+                    "gain lift_off, lift_offs, airborne_time [s], min_contact_force [N])")
+    pk.add_argument("--gravity", type=float, default=None,
+                    help="with --contact unilateral: g [m/s^2] for the tyres' static loads "
+                    "(default 9.81)")
+    _tyre_option(pk, "with --model: the road the wheel follows")
     pk.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table, csv or json")
     _parallel_options(pk)
+
+    er = sub.add_parser("effective-road", help="the road the wheel centre of a finite tyre "
+                        "follows over a bump")
+    er.add_argument("--bump", required=True,
+                    help="versed-sine:LENGTH:HEIGHT or trapezoid:LENGTH:HEIGHT[:TOP] [m]")
+    er.add_argument("--tyre", required=True, metavar="disc:RADIUS|patch:LENGTH|point",
+                    help="a rigid disc of radius RADIUS, or the mean over the whole contact "
+                    "length LENGTH centred on the wheel centre [m]; point: the bump itself")
+    er.add_argument("--position", required=True,
+                    help="wheel-centre positions from the bump's start [m] (negative before "
+                    "it): a,b,c or start:stop:n")
+    er.add_argument("--format", default="table", choices=["json", "table", "csv"],
+                    help="output format: table, csv or json")
 
     fd = sub.add_parser("fit-damper", help="fit a piece-wise linear damper to rig records")
     fd.add_argument("records", nargs="+", metavar="RIG.csv",
@@ -303,6 +343,7 @@ def _build_parser() -> _Parser:
     fr.add_argument("--acquisition-filter", type=float, default=None,
                     help="cut-off [Hz] of the recorder's causal anti-aliasing filter, if "
                     "known (4th-order Butterworth): modelled in the history fit")
+    _tyre_option(fr, "the road the model's wheel follows")
     fr.add_argument("--format", default="json", choices=["json", "table", "csv"],
                     help="output format: json (default, every key); table (a row per run "
                     "and axle, then the fit per axle); csv (a row per run and axle)")
@@ -451,6 +492,11 @@ def _fit_ride(args: argparse.Namespace) -> dict[str, Any]:
     from suspension_ctrl.roads.profiles import parse_bump
 
     bump = parse_bump(args.bump)
+    if args.tyre is not None:
+        from suspension_ctrl.measurements.ride_fit import FIT_ROAD_RTOL
+
+        # the wheel centre's road; its start is where the records' motion starts
+        bump, _ = _tyre_road(args.tyre, bump, rtol=FIT_ROAD_RTOL)
     if (args.speed is None) == (args.pulses_per_metre is None):
         raise ParameterError("give either `--pulses-per-metre` (speed from the pulses "
                              "channel) or `--speed`, not both or neither")
@@ -492,7 +538,10 @@ def _ride_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
             row = {"file": run["file"], "speed": run["speed"], "axle": axle}
             row.update({k: run[axle][k] for k in (
                 "peak_body_acceleration", "peak_axle_acceleration", "body_frequency_hz",
-                "body_damping_ratio", "wheel_hop_frequency_hz")})
+                "body_damping_ratio", "wheel_hop_frequency_hz", "lift_off", "airborne_time")})
+            fit = result["fit"].get(axle)
+            left_out = {x["file"] for x in (fit or {}).get("excluded_runs", [])}
+            row["in_fit"] = fit is not None and run["file"] not in left_out
             rows.append(row)
     return rows
 
@@ -544,25 +593,90 @@ def _model_peaks_rows(args: argparse.Namespace, executor: object) -> Rows:
     bump = parse_bump(args.bump)
     speeds = parse_list("--speed", args.speed)
     _check("--speed", speeds, lambda a: a > 0, "> 0")
+    unilateral = args.contact == "unilateral"
+    gravity = _gravity(args)
+    road, offset = _tyre_road(args.tyre, bump)
     loaded = load_model(args.model)
     model = loaded.model
-    if loaded.linear:
+    if unilateral and not model.tyres:
+        raise ParameterError(
+            f"`--contact unilateral`: the model in {args.model} ({model.name}) has no tyre; "
+            "unilateral contact needs a quarter car or a half car")
+    if loaded.linear and not unilateral:
         from suspension_ctrl.engine.response import peaks_sweep
 
-        speeds, res = peaks_sweep(model, bump, speeds, executor=executor)
+        speeds, res = peaks_sweep(model, road, speeds, executor=executor)
     else:
         from suspension_ctrl.hybrid.study import bump_peaks_sweep
 
-        speeds, res = bump_peaks_sweep(model, loaded.dampers, bump, speeds, executor=executor)
+        speeds, res = bump_peaks_sweep(model, loaded.dampers, road, speeds,
+                                       outputs=model.outputs, contact=args.contact,
+                                       gravity=gravity, executor=executor)
     cols = _with_status(res)
     out: dict[str, Any] = {"speed": speeds}
     for o in model.outputs:
         out[f"peak_{o}"] = cols[f"peak_{o}"]
-        out[f"peak_time_{o}"] = cols[f"peak_time_{o}"]
+        # the effective road starts `offset` (<= 0) from the bump's start: times from
+        # the wheel centre reaching the bump's start
+        out[f"peak_time_{o}"] = (cols[f"peak_time_{o}"] if offset == 0.0
+                                 else cols[f"peak_time_{o}"] + offset / speeds)
+    if unilateral:
+        flights = cols["lift_offs"]
+        ok = res.ok
+        out["lift_off"] = np.array([bool(k > 0) if good else None
+                                    for k, good in zip(flights, ok, strict=True)], dtype=object)
+        out["lift_offs"] = np.array([int(k) if good else None
+                                     for k, good in zip(flights, ok, strict=True)], dtype=object)
+        out["airborne_time"] = cols["airborne_time"]
+        out["min_contact_force"] = cols["min_contact_force"]
     out["status"] = cols["status"]
     if "message" in cols:
         out["message"] = cols["message"]
     return _status_rows(out, speeds.size)
+
+
+def _gravity(args: argparse.Namespace) -> float:
+    """``--gravity`` [m/s^2] (only with ``--contact unilateral``), default 9.81."""
+    if args.gravity is None:
+        return 9.81
+    if args.contact != "unilateral":
+        raise ParameterError("`--gravity`: only with --contact unilateral (the static loads "
+                             "of a tyre that can leave the road)")
+    g = args.gravity
+    if not (np.isfinite(g) and g > 0):
+        raise ParameterError(f"`--gravity`: must be > 0 m/s^2, got {g:g}")
+    return float(g)
+
+
+def _tyre_road(text: str | None, bump: object,
+               rtol: float | None = None) -> tuple[object, float]:
+    """``--tyre``: the road the engines solve and where it starts from the bump's start [m]
+    (the effective road sampled to ``rtol`` of the bump's height, by default the
+    envelope module's)."""
+    from suspension_ctrl.roads.envelope import effective_road, parse_tyre
+
+    tyre = parse_tyre("point" if text is None else text)
+    if tyre.kind == "point":
+        return bump, 0.0
+    eff = (effective_road(bump, tyre) if rtol is None
+           else effective_road(bump, tyre, rtol=rtol))
+    return eff.profile, eff.offset
+
+
+def _effective_road_rows(args: argparse.Namespace) -> Rows:
+    """``effective-road``: the effective road's height at each wheel-centre position."""
+    from suspension_ctrl.roads.envelope import effective_height, parse_tyre
+    from suspension_ctrl.roads.profiles import parse_bump
+
+    bump = parse_bump(args.bump)
+    tyre = parse_tyre(args.tyre)
+    position = parse_list("--position", args.position)
+    _check("--position", position, lambda a: np.isfinite(a), "finite")
+    if position.size > MAX_POINTS:
+        raise ParameterError(f"`--position`: at most {MAX_POINTS} positions, got "
+                             f"{position.size}")
+    height = effective_height(bump, tyre, position)
+    return Rows({"position": position, "height": np.atleast_1d(height)}, position.size)
 
 
 def _status_rows(columns: dict[str, Any], n: int) -> Rows:
@@ -586,6 +700,16 @@ def _peaks_rows(args: argparse.Namespace, executor: object) -> Rows:
     if args.bump is not None:
         raise ParameterError("`--bump`: only with --model (the SDOF form takes --height and "
                              "--length)")
+    if args.contact != "bilateral" or args.gravity is not None:
+        raise ParameterError("`--contact`: the SDOF has no tyre; give --model MODEL.json of a "
+                             "quarter car or a half car for unilateral contact")
+    if args.tyre is not None:
+        from suspension_ctrl.roads.envelope import parse_tyre
+
+        if parse_tyre(args.tyre).kind != "point":
+            raise ParameterError(f"`--tyre` {args.tyre!r}: only with --model (the SDOF form "
+                                 "is for point contact; give the SDOF as a model file, "
+                                 '{"type": "sdof", ...})')
     for opt in ("mass", "stiffness", "height", "length"):
         _check(f"--{opt}", np.array([getattr(args, opt)]), lambda a: a > 0, "> 0")
     _check("--damping", np.array([args.damping]), lambda a: a >= 0, ">= 0")
@@ -648,7 +772,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     failed = False
     try:
         args = parser.parse_args(argv)
-        if args.command in ("spectrum", "peaks"):
+        if args.command == "effective-road":
+            text = _effective_road_rows(args).format(args.format)
+        elif args.command in ("spectrum", "peaks"):
             with _executor(args) as executor:
                 if args.command == "spectrum":
                     rows = _spectrum_rows(args, executor)
@@ -673,12 +799,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             else:
                 row = _fit_ride(args)
                 rows = _ride_rows(row)
+                failed = bool(row.get("unfitted"))
             if args.format == "json":
                 text = json.dumps(row, indent=2, allow_nan=False)
             else:
                 text = _format(rows, args.format)
                 if args.command == "fit-ride" and args.format == "table":
                     text += "\n\n" + _format(_ride_fit_rows(row), "table")
+                    for axle, why in row.get("unfitted", {}).items():
+                        text += f"\n{axle}: not fitted: {why}"
     except (_UsageError, ParameterError, SimulationError, ArithmeticError) as exc:
         msg = str(exc).replace("\n", " ")
         print(f"{PROG}: error: {msg}", file=sys.stderr)

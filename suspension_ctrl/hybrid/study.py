@@ -49,6 +49,7 @@ from suspension_ctrl.hybrid.plants import (
     one_damper_plant,
     quarter_car_plant,
     sdof_plant,
+    unilateral_plant,
 )
 from suspension_ctrl.hybrid.segments import ramp_phases
 from suspension_ctrl.models.contract import Model, as_model
@@ -61,6 +62,8 @@ if TYPE_CHECKING:
 
 #: Damper kinds of :func:`bistate_spectrum` (and the command line's ``--damper``).
 DAMPER_KINDS = ("linear", "jounce-rebound", "switched")
+#: Tyre contact models of :func:`bump_response`.
+CONTACTS = ("bilateral", "unilateral")
 
 
 def _output_rows(model: Model) -> tuple[tuple[str, ...], tuple]:
@@ -130,10 +133,22 @@ def _energy(model: Model, plant) -> np.ndarray:
     return p
 
 
+def _check_contact(model: Model, contact: str, gravity: float) -> float:
+    """``gravity`` [m/s^2] checked, once ``contact`` is known and the model can take it."""
+    if contact not in CONTACTS:
+        raise ParameterError(f"`contact`: must be 'bilateral' or 'unilateral', got {contact!r}")
+    gravity = v.positive_scalar("gravity", gravity)
+    if contact == "unilateral" and not model.tyres:
+        raise ParameterError(
+            f"`contact`: the model {model.name!r} has no tyre; unilateral contact needs a "
+            "wheel on a tyre (a quarter car, a half car)")
+    return gravity
+
+
 def bump_response(model: object, dampers: Damper | dict[str, Damper],
                   bump: VersedSineBump | TrapezoidBump | SampledProfile,
-                  speed: float, *, until: float = 0.0
-                  ) -> HybridResponse | SampledHybridResponse:
+                  speed: float, *, until: float = 0.0, contact: str = "bilateral",
+                  gravity: float = 9.81) -> HybridResponse | SampledHybridResponse:
     """Exact response in SI units of any model contract with switching dampers over a bump.
 
     Parameters
@@ -160,6 +175,16 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper],
         Vehicle speed [m/s], > 0.
     until : float
         Continue the exact solution at least to this time [s] (for time histories).
+    contact : {"bilateral", "unilateral"}
+        ``"bilateral"`` (default): every tyre stays glued to the road, as in the linear
+        model. ``"unilateral"``: a tyre pushes but never pulls; it leaves the road when
+        its total contact force (static load plus dynamic part) falls to zero, the
+        wheel flies under gravity and the suspension, and lands when it meets the road
+        again (see :func:`~suspension_ctrl.hybrid.plants.unilateral_plant`). Each event
+        is a root of the exact segment. The model needs tyre ports
+        (:attr:`~suspension_ctrl.models.contract.Model.tyres`).
+    gravity : float
+        ``g`` [m/s^2] for the static loads of unilateral contact, > 0.
 
     Returns
     -------
@@ -172,7 +197,11 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper],
         :class:`~suspension_ctrl.hybrid.dampers.ForceLaw` (a model with one wheel and
         one damper only; it has no exact solution), a
         :class:`~suspension_ctrl.hybrid.numerical.SampledHybridResponse` of
-        ``solve_ivp`` in the same units (time in seconds).
+        ``solve_ivp`` in the same units (time in seconds). With unilateral contact,
+        also each tyre's total contact force ``<tyre>_contact_force`` [N] (its minimum
+        is 0 when the wheel flies), the tyres' forces ``<tyre>_force`` stay the dynamic
+        part (minus the static load in flight), and ``flights`` holds each tyre's
+        lift-off and landing times [s].
 
     Notes
     -----
@@ -208,6 +237,7 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper],
     speed = v.positive_scalar("speed", speed)
     until = v.nonnegative_scalar("until", until)
     mdl = as_model(model)
+    gravity = _check_contact(mdl, contact, gravity)
     chosen = _port_dampers(mdl, dampers)
     energy = mdl.energy
     if energy is None and callable(getattr(model, "energy_matrix", None)):
@@ -238,6 +268,9 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper],
             f"`speed`: {speed:g} m/s gives w / wn = {ratio:.4g} for the model's reference "
             f"frequency {wref:.6g} rad/s; supported {RATIO_RANGE[0]:g} to {RATIO_RANGE[1]:g}")
     if any(isinstance(dmp, ForceLaw) for dmp in chosen):
+        if contact == "unilateral":
+            raise ParameterError("`dampers`: a ForceLaw is integrated numerically and "
+                                 "only with the tyre on the road (contact='bilateral')")
         if ramp:
             raise ParameterError("`dampers`: a ForceLaw is integrated over the versed sine "
                                  "only")
@@ -256,9 +289,16 @@ def bump_response(model: object, dampers: Damper | dict[str, Damper],
                 f"damper {port.name!r}: coefficients up to {2.0 * MAX_DAMPING_RATIO * c0:.6g} "
                 f"N s/m are supported with this model, got {top * c0:.6g}")
         laws.append(char)
-    run, segs, switches, phases = run_exact(plant, laws, ratio, until=until * wref,
-                                            phases=phases)
     scales = cp.scales(hb)
+    if contact == "unilateral":
+        plant, tyre_laws = unilateral_plant(cp, plant, mdl, gravity, hb)
+        laws += tyre_laws
+        scales.update({f"{t.name}_contact_force": hb for t in plant.tyres})
+    from suspension_ctrl.blas import single_thread
+
+    with single_thread():
+        run, segs, switches, phases = run_exact(plant, laws, ratio, until=until * wref,
+                                                phases=phases)
     return build_response(plant, run, segs, switches, phases, ratio, time_scale=1.0 / wref,
                           time_unit="s", scales=scales, velocity_scale=wref * hb)
 
@@ -288,22 +328,47 @@ def _force_law_response(cp, model: Model, damper: ForceLaw, bump: VersedSineBump
 BUMP_SECONDS_PER_POINT = 2e-2
 
 
+#: Columns a unilateral-contact sweep adds: flights of every tyre together, their
+#: total time [s] and the least total contact force of any tyre [N].
+CONTACT_COLUMNS = ("lift_offs", "airborne_time", "min_contact_force")
+
+
+def contact_summary(res: HybridResponse) -> dict[str, float]:
+    """``lift_offs``, ``airborne_time`` [s] and ``min_contact_force`` [N] of a run with
+    unilateral contact (the least total contact force of any tyre: exactly 0 for a tyre
+    that flew)."""
+    low = min(0.0 if res.flights[name].count else res.minima[f"{name}_contact_force"]
+              for name in res.flights)
+    return {"lift_offs": res.lift_offs, "airborne_time": res.airborne_time,
+            "min_contact_force": float(low)}
+
+
 def bump_peaks_kernel(speed: np.ndarray, model: object, dampers: object, bump: object,
-                      outputs: Sequence[str]) -> dict[str, np.ndarray]:
-    """Sweep kernel: ``peak_<o>`` and ``peak_time_<o>`` of :func:`bump_response` per speed."""
+                      outputs: Sequence[str], contact: str = "bilateral",
+                      gravity: float = 9.81) -> dict[str, np.ndarray]:
+    """Sweep kernel: ``peak_<o>`` and ``peak_time_<o>`` of :func:`bump_response` per
+    speed, and with unilateral contact the :data:`CONTACT_COLUMNS`."""
     speed = np.atleast_1d(speed)
     out = {f"{p}_{o}": np.empty(speed.size) for o in outputs for p in ("peak", "peak_time")}
+    if contact == "unilateral":
+        out["lift_offs"] = np.empty(speed.size, int)
+        out["airborne_time"] = np.empty(speed.size)
+        out["min_contact_force"] = np.empty(speed.size)
     for i, s in enumerate(speed.tolist()):
-        res = bump_response(model, dampers, bump, float(s))
+        res = bump_response(model, dampers, bump, float(s), contact=contact, gravity=gravity)
         for o in outputs:
             out[f"peak_{o}"][i] = res.peaks[o]
             out[f"peak_time_{o}"][i] = res.peak_times[o]
+        if contact == "unilateral":
+            for key, val in contact_summary(res).items():
+                out[key][i] = val
     return out
 
 
 def bump_peaks_sweep(model: object, dampers: Damper | dict[str, Damper], bump: object,
                      speed: Sequence[float] | np.ndarray, outputs: Sequence[str] | None = None,
-                     *, executor: object = None, progress: bool | None = None
+                     *, contact: str = "bilateral", gravity: float = 9.81,
+                     executor: object = None, progress: bool | None = None
                      ) -> tuple[np.ndarray, sweep.SweepResult]:
     """Peaks of :func:`bump_response` over many speeds, in tasks for any executor.
 
@@ -318,7 +383,12 @@ def bump_peaks_sweep(model: object, dampers: Damper | dict[str, Damper], bump: o
     speed : array_like
         Speeds [m/s], each > 0 (1-D).
     outputs : sequence of str, optional
-        Outputs (default: the model's).
+        Outputs (default: the model's, and with unilateral contact each tyre's
+        ``<tyre>_contact_force``).
+    contact : {"bilateral", "unilateral"}
+        Tyre contact, as in :func:`bump_response`.
+    gravity : float
+        ``g`` [m/s^2] of unilateral contact.
     executor : None, int or executor
         As in :func:`suspension_ctrl.sweep.run`; every executor gives the same result.
     progress : bool or None
@@ -328,21 +398,31 @@ def bump_peaks_sweep(model: object, dampers: Damper | dict[str, Damper], bump: o
     -------
     tuple
         The speeds [m/s] and the :class:`~suspension_ctrl.sweep.SweepResult`: columns
-        ``peak_<o>`` (the output's unit) and ``peak_time_<o>`` [s]; a speed whose exact
-        solution fails (:class:`~suspension_ctrl.errors.SimulationError`) is reported
-        in it and the others are solved.
+        ``peak_<o>`` (the output's unit) and ``peak_time_<o>`` [s], with unilateral
+        contact also :data:`CONTACT_COLUMNS` (see :func:`contact_summary`); a speed
+        whose exact solution fails (:class:`~suspension_ctrl.errors.SimulationError`)
+        is reported in it and the others are solved.
     """
     from suspension_ctrl.models.contract import as_model
 
     m = as_model(model)
     speeds = v.grid("speed", speed, v.positive)
-    names = tuple(m.outputs if outputs is None else outputs)
+    gravity = _check_contact(m, contact, gravity)
+    known = m.outputs
+    if contact == "unilateral":
+        known = (*known, *(f"{t.name}_contact_force" for t in m.tyres))
+    names = tuple(known if outputs is None else outputs)
     for o in names:
-        m.output_index(o)
+        if o not in known:
+            raise ParameterError(f"`output`: unknown output {o!r}; choose from "
+                                 f"{', '.join(known)}")
+    cols = [f"{p}_{o}" for o in names for p in ("peak", "peak_time")]
+    if contact == "unilateral":
+        cols += list(CONTACT_COLUMNS)
     res = sweep.run(bump_peaks_kernel, {"speed": speeds}, seconds_per_point=BUMP_SECONDS_PER_POINT,
                     executor=executor, progress=progress, desc="peaks over speed",
-                    names=[f"{p}_{o}" for o in names for p in ("peak", "peak_time")],
-                    model=m, dampers=dampers, bump=bump, outputs=names)
+                    names=cols, model=m, dampers=dampers, bump=bump, outputs=names,
+                    contact=contact, gravity=gravity)
     return speeds, res
 
 
