@@ -327,17 +327,21 @@ class _Phase:
         self.item_p = np.tile(np.arange(n_pts), n_out)
         self.amp_t = np.ascontiguousarray(amp.transpose(2, 1, 0).reshape(n_comp, -1))
         self.lam_t = np.tile(self.lam.T, n_out)
-        self.mag_t = np.abs(self.amp_t)
-        self.speed_t = np.abs(self.lam_t)
-        self.rate_t = np.ascontiguousarray(self.lam_t.real)
-        self.fastest = self.speed_t.max(axis=0)
+        mag = np.abs(amp)
+        speed = np.abs(self.lam)
+
+        def items_major(x: np.ndarray) -> np.ndarray:  # (P, J, K) -> (K, J P)
+            return np.ascontiguousarray(x.transpose(2, 1, 0).reshape(n_comp, -1))
+
+        self.mag_t = items_major(mag)
+        self.speed_t = np.tile(speed.T, n_out)
+        self.rate_t = np.tile(self.lam.real.T, n_out)
+        self.fastest = np.tile(speed.max(axis=1), n_out)
         self.const = np.ascontiguousarray(const.T).reshape(-1)
         self.margin = _MARGIN * (self.mag_t.sum(axis=0) + np.abs(self.const)) + 1e-300
         self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
-        self.curv_t = self.mag_t * self.speed_t**2
-        speed2 = np.abs(self.lam) ** 2
-        mag = np.abs(amp)
-        self.curvature = mag * speed2[:, None, :]  # (P, J, K)
+        self.curvature = mag * (speed**2)[:, None, :]  # (P, J, K)
+        self.curv_t = items_major(self.curvature)
         self.const_p = np.ascontiguousarray(const)
         self.at_zero = self.const_p + amp[:, :, 0].real  # q(0), (P, J)
         for k in range(1, n_comp):
@@ -494,18 +498,25 @@ def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
     ``(g, K)`` (real or complex).
 
     Sample ``k = B u + v`` (``v < B``) is ``exp(rate starts[u])``, computed directly,
-    times ``exp(rate v h)``, a running product of fewer than ``B`` factors (``B`` is at
-    most 64, so within some hundred ulps). ``starts`` has shape ``(U, g)``, ``starts[u]
-    = lo + B u h``. A zero rate gives exactly 1.
+    times ``exp(rate v h)``, a product of at most ``2 log2 B`` factors ``exp(rate h)``
+    raised to powers of two (``B`` is at most 64, so within about a hundred ulps): the
+    powers ``v < m`` times ``exp(rate m h)`` give ``m <= v < 2 m``. ``starts`` has
+    shape ``(U, g)``, ``starts[u] = lo + B u h``. A zero rate gives exactly 1.
     """
     g, n_comp = rate.shape
     zv = np.empty((block, g, n_comp), rate.dtype)
     zv[0] = 1.0
     if block > 1:
-        z = np.exp(rate * h[:, None])
-        zv[1] = z
-        for v in range(2, block):
-            np.multiply(zv[v - 1], z, out=zv[v])
+        zm = np.exp(rate * h[:, None])  # exp(rate m h), m = 1, 2, 4, ...
+        zv[1] = zm
+        m = 2
+        while m < block:
+            zm = zm * zm
+            k = min(m, block - m)
+            np.multiply(zv[:k], zm, out=zv[m:m + k])
+            m *= 2
+    if block == n1 and not starts.any():  # grids from 0: exp(rate 0) = 1
+        return zv
     zu = np.exp(starts[:, :, None] * rate)  # (U, g, K)
     out = np.empty((n1, g, n_comp), rate.dtype)
     for u in range(starts.shape[0]):
@@ -840,16 +851,15 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 nxt = 2 * nj * sel.size
                 da, db = vs_flat[at_vs + nj], vs_flat[at_vs + (nxt + nj)]
                 it_f = it.reshape(-1)
-                noise = ph.noise[it_f]
+                noise = ph.noise[it_f][row]
                 ua, ub = np.abs(da), np.abs(db)
                 sure = da * db < 0
-                sure |= ua <= noise[row]
-                sure |= ub <= noise[row]
+                sure |= ua <= noise
+                sure |= ub <= noise
                 k = _where(~sure)
                 h = (hi[sel] - lo[sel]) / size
                 m3 = (b0 * (8.0 / (h * h))[:, None]).reshape(-1) * ph.fastest[it_f]
-                sure[k] = _gap_may_vanish(ua[k], ub[k], m3[row[k]], h[gi[k]],
-                                          noise[row[k]])
+                sure[k] = _gap_may_vanish(ua[k], ub[k], m3[row[k]], h[gi[k]], noise[k])
                 keep = _where(sure)
                 gi, ii, at_vs = gi[keep], ii[keep], at_vs[keep]
                 lo_g, span = lo[sel][gi], (hi[sel] - lo[sel])[gi]
