@@ -146,7 +146,7 @@ def _unique_models(*mats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if p == 1 or np.all(flat == flat[:1]):
         return np.zeros(1, int), np.zeros(p, int)
     # runs of equal rows first: only their first rows need comparing
-    starts = _where(np.concatenate([[True], np.any(flat[1:] != flat[:-1], axis=1)]))
+    starts = _where(np.concatenate([[True], _across(np.logical_or, flat[1:] != flat[:-1])]))
     if starts.size < p // 4:
         first, inverse = _unique_models(flat[starts])
         run = np.repeat(np.arange(starts.size), np.diff(np.append(starts, p)))
@@ -172,7 +172,8 @@ def _check_resonance(a: np.ndarray, lam: np.ndarray, cond_vec: np.ndarray,
     limit = 1.0 / np.finfo(float).eps
     gap = np.abs(1j * r[:, None] - lam)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        spread = np.nan_to_num(gap.max(axis=1) / gap.min(axis=1), nan=np.inf)
+        spread = np.nan_to_num(_across(np.maximum, gap) / _across(np.minimum, gap),
+                               nan=np.inf)
         bad = spread > 2.0 * limit
         unsure = ~bad & (spread * cond_vec**2 > 0.5 * limit)
     if np.any(unsure):
@@ -288,6 +289,38 @@ def _fold_plan(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return idx, np.take_along_axis(weight, idx, axis=1) * kept
 
 
+def _across(ufunc: np.ufunc, x: np.ndarray) -> np.ndarray:
+    """``ufunc.reduce(x, axis=-1)`` for a short last axis (the modes or outputs of each
+    point), one column at a time: the same result for ``maximum``, ``minimum``,
+    ``logical_and`` and ``logical_or``, at the speed of operations along the points
+    (reductions along short rows are slow)."""
+    out = x[..., 0].copy()
+    for j in range(1, x.shape[-1]):
+        ufunc(out, x[..., j], out=out)
+    return out
+
+
+def _arg_across(x: np.ndarray, largest: bool = False) -> np.ndarray:
+    """``argmin`` (or ``argmax``) of ``x`` along its short last axis, one column at a
+    time: the first of equal values, as numpy's (``x`` without nan)."""
+    best = x[..., 0].copy()
+    arg = np.zeros(best.shape, int)
+    for j in range(1, x.shape[-1]):
+        better = x[..., j] > best if largest else x[..., j] < best
+        np.copyto(best, x[..., j], where=better)
+        arg[better] = j
+    return arg
+
+
+def _sort_across(x: np.ndarray) -> np.ndarray:
+    """``np.sort(x, axis=-1)`` (``x`` without nan), by minimum and maximum for one or two
+    columns."""
+    if x.shape[-1] == 2:
+        return np.stack([np.minimum(x[..., 0], x[..., 1]), np.maximum(x[..., 0], x[..., 1])],
+                        axis=-1)
+    return np.sort(x, axis=-1)
+
+
 def _where(mask: np.ndarray) -> np.ndarray:
     """Flat indices of the true elements of ``mask``."""
     return mask.ravel().nonzero()[0]
@@ -336,7 +369,7 @@ class _Phase:
         self.mag_t = items_major(mag)
         self.speed_t = np.tile(speed.T, n_out)
         self.rate_t = np.tile(self.lam.real.T, n_out)
-        self.fastest = np.tile(speed.max(axis=1), n_out)
+        self.fastest = np.tile(_across(np.maximum, speed), n_out)
         self.const = np.ascontiguousarray(const.T).reshape(-1)
         self.margin = _MARGIN * (self.mag_t.sum(axis=0) + np.abs(self.const)) + 1e-300
         self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
@@ -347,7 +380,7 @@ class _Phase:
         for k in range(1, n_comp):
             self.at_zero += amp[:, :, k].real
         self.rate_p = np.ascontiguousarray(self.lam.real)
-        self.grows = (self.rate_p > 0).any(axis=1)
+        self.grows = _across(np.logical_or, self.rate_p > 0)
         self.lam_conj = np.concatenate([np.conj(self.lam), np.zeros((n_pts, 1))], axis=1)
         # rounding allowance of the bounds on h^2/8 |q''| (twice where a component grows,
         # whose bound is taken at both ends), (P, J)
@@ -1044,7 +1077,7 @@ def _envelope_cut(amp: np.ndarray, sigma: np.ndarray, top: np.ndarray, bottom: n
     amps = [np.ascontiguousarray(amp[..., k]) for k in range(amp.shape[2])]
     sigs = [sigma[:, k, None] for k in range(amp.shape[2])]
     cut = np.broadcast_to(t_max[:, None], thr.shape)
-    ok = (thr > 0) & np.all(sigma > 0, axis=1)[:, None] & (sum(amps) > thr)
+    ok = (thr > 0) & _across(np.logical_and, sigma > 0)[:, None] & (sum(amps) > thr)
     # ln E(S) is convex and decreasing: Newton's method from S = 0 stays below the root
     s = np.zeros(thr.shape)
     log_thr = np.log(np.where(ok, thr, 1.0))
@@ -1122,9 +1155,9 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
         for k, a in enumerate(amp_d):
             tk = np.log(a / floor) / sigma[:, k, None]
             tk = np.where(a <= floor, 0.0, np.where(sigma[:, k, None] > 0, tk, np.inf))
-            t_k[:, k] = np.nan_to_num(tk, nan=np.inf).max(axis=1)
+            t_k[:, k] = _across(np.maximum, np.nan_to_num(tk, nan=np.inf))
     t_k = np.minimum(t_k, end[:, None])
-    settle = t_k.max(axis=1)
+    settle = _across(np.maximum, t_k)
     # a mode needs dense samples while its q'' amplitude is at least a tenth of a
     # slower component's (the input's sinusoid or a slower, less damped mode)
     curv = [ph.curvature[:, :, k] for k in range(n_modes + 1)]  # the input's last
@@ -1143,9 +1176,9 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
                 ok = slower[:, None] & (curv[j] > 0)
                 need = np.minimum(need, np.where(ok, np.maximum(np.nan_to_num(t, nan=np.inf),
                                                                 0.0), np.inf))
-            dense[:, k] = np.where(curv[k] > 0, need, 0.0).max(axis=1)
+            dense[:, k] = _across(np.maximum, np.where(curv[k] > 0, need, 0.0))
     dense = np.minimum(dense, t_k)  # (n, K)
-    bounds = np.concatenate([np.zeros((n, 1)), np.sort(dense, axis=1), settle[:, None]],
+    bounds = np.concatenate([np.zeros((n, 1)), _sort_across(dense), settle[:, None]],
                             axis=1)
     # each window is rounded up to whole steps (up to the settling time), so that a
     # short next one may vanish
@@ -1155,7 +1188,7 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
         hi = np.maximum(bounds[:, seg], lo)
         alive = dense > lo[:, None]
         step = TWO_PI / (_SAMPLES_PER_PERIOD * np.maximum(
-            r, np.where(alive, speed, 0.0).max(axis=1)))
+            r, _across(np.maximum, np.where(alive, speed, 0.0))))
         sizes = _nice((hi - lo) / step * (1.0 - 1e-12))
         hi = np.maximum(hi, np.minimum(lo + sizes * step, settle))
         sel = _where(hi > lo)
@@ -1201,16 +1234,16 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
             "after the bump some modes are undamped (decay rate below 1e-12 of their "
             "frequency) and others decay: no exact residual search for such a mix"
         )
-    live_any = np.stack([lv.any(axis=1) for lv in live], axis=1)  # (n, K)
-    slowest = np.argmin(np.where(live_any, sigma, np.inf), axis=1)
+    live_any = np.stack([_across(np.logical_or, lv) for lv in live], axis=1)  # (n, K)
+    slowest = _arg_across(np.where(live_any, sigma, np.inf))
     # the tail starts once every mode but the slowest is below 1e-17
     tail = np.zeros(n)
     with np.errstate(divide="ignore", invalid="ignore"):
         for k, (a, lv) in enumerate(zip(amps, live, strict=True)):
             tk = np.where(lv & (slowest != k)[:, None], np.log(a / floor), 0.0)
-            tail = np.maximum(tail, tk.max(axis=1) / sigma[:, k])
+            tail = np.maximum(tail, _across(np.maximum, tk) / sigma[:, k])
     tail = np.nan_to_num(tail, nan=0.0, posinf=0.0)
-    tail = np.where(any_undamped.any(axis=1), 0.0, tail)
+    tail = np.where(_across(np.logical_or, any_undamped), 0.0, tail)
     # dense sampling while a faster mode's q'' amplitude is a tenth of the slowest's
     sp2 = speed * speed
     sig_s = sigma[pts, slowest]
@@ -1226,7 +1259,8 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
     # early bounds on the extremes, from coarse grids over the first period of the
     # slowest and of the fastest mode; then the envelope's cut
     model = _row_ids(lam)
-    top, bottom = _coarse_extremes(ph, (slowest, np.argmax(speed, axis=1)), 12, model)
+    top, bottom = _coarse_extremes(ph, (slowest, _arg_across(speed, largest=True)), 12,
+                                   model)
     cut = _envelope_cut(amp, sigma, top, bottom, tail, mag_items.reshape(nj, n).T,
                         bar.reshape(nj, n).T)
     known = [_point_candidates(ph, pts, [], start=True)]
@@ -1247,11 +1281,11 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
                              for th in (first, second)])
         ci = np.tile(reach, 2)
         known.append((ci, ct, ph.value(ci, ct)))
-    t_end = np.minimum(tail[:, None], cut).max(axis=1)
-    t_dense = np.minimum(np.minimum(t_sub, cut).max(axis=1), t_end)
+    t_end = _across(np.maximum, np.minimum(tail[:, None], cut))
+    t_dense = np.minimum(_across(np.maximum, np.minimum(t_sub, cut)), t_end)
     # dense samples: a step fixed by the model's fastest mode, so that the points of one
     # model share their grids' exponentials; the window is rounded up to whole steps
-    h_dense = TWO_PI / (_SAMPLES_PER_PERIOD * speed.max(axis=1))
+    h_dense = TWO_PI / (_SAMPLES_PER_PERIOD * _across(np.maximum, speed))
     sizes = _nice(np.ceil(t_dense / h_dense))
     dense = (tail > 0) & (t_dense > 0)
     t_dense = np.where(dense, sizes * h_dense, 0.0)
