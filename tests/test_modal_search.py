@@ -181,3 +181,41 @@ def test_given_models_change_nothing():
     m2 = modal.modal_response(a, b, c, d, r, models=ids)
     for f in ("lam", "q0", "forced", "during", "after"):
         np.testing.assert_array_equal(getattr(m1, f), getattr(m2, f), err_msg=f)
+
+
+def test_third_derivative_bounds():
+    """The window's and each interval's bound on ``|q'''|`` lie above ``|q'''|`` sampled
+    densely from the modal sum (growing and decaying components, slow and fast), and
+    below ``|lambda|_max`` times the bound on ``|q''|`` they replace in the chord test."""
+    rng = np.random.default_rng(5)
+    n_pts, n_out, n_comp = 9, 4, 3
+    lam = (rng.uniform(-1.5, 0.3, (n_pts, n_comp))
+           + 1j * rng.uniform(0.2, 12.0, (n_pts, n_comp)))
+    amp = (rng.standard_normal((n_pts, n_out, n_comp))
+           * 10.0 ** rng.uniform(-3.0, 1.0, (n_pts, n_out, n_comp))
+           + 1j * rng.standard_normal((n_pts, n_out, n_comp)))
+    ph = modal._Phase(lam, amp, rng.standard_normal((n_pts, n_out)))
+    pts = np.arange(n_pts)
+    items = np.arange(n_out * n_pts)  # output-major: item j P + p
+    fastest = np.abs(lam).max(axis=1)
+
+    def q3_max(a, b):  # max |q'''| over [a_i, b_i] of every point and output, (P, J)
+        ts = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, 401)
+        q3 = (amp[:, None, :, :] * lam[:, None, None, :] ** 3
+              * np.exp(lam[:, None, None, :] * ts[:, :, None, None])).sum(axis=3).real
+        return np.abs(q3).max(axis=1)
+
+    for size in (8, 24):
+        lo = rng.uniform(0.0, 2.0, n_pts)
+        hi = lo + rng.uniform(0.5, 6.0, n_pts)
+        b2, b3 = ph.window_bounds(pts, lo, hi, np.full(n_pts, size))
+        np.testing.assert_array_equal(b2, ph.window_bound(pts, lo, hi, np.full(n_pts, size)))
+        assert np.all(q3_max(lo, hi) <= b3)
+        h = (hi - lo) / size
+        assert np.all(b3 <= (b2 * 8.0 / (h * h)[:, None]) * fastest[:, None])
+        for i in range(size):
+            a_i, b_i = lo + i * h, lo + (i + 1) * h
+            s2, s3 = ph.interval_bounds(items, np.tile(a_i, n_out), np.tile(b_i, n_out))
+            s3 = s3.reshape(n_out, n_pts).T
+            assert np.all(q3_max(a_i, b_i) <= s3)
+            assert np.all(s3 <= b3 * (1.0 + 1e-12))

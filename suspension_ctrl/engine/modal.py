@@ -19,9 +19,11 @@ the fastest of the input and the modes and solved by Halley's method with the ex
 ``q''`` and ``q'''``. Brackets that cannot hold the largest (or smallest) value are
 dropped first: on an interval of width ``h`` where ``|q''| <= M`` (bounded from the
 modal magnitudes), ``q`` lies below the two parabolas through its ends with the end
-slopes and curvature ``M``, so the interval's maximum is bounded by their crossing.
-Transients below ``1e-17`` of an output's scale are dropped: during the bump the steady
-sinusoid's extremes are then known, and after it the last decaying mode's (see
+slopes and curvature ``M``, so the interval's maximum is bounded by their crossing;
+where ``q'`` keeps one sign at both ends, it can vanish inside only if the parabola
+below its chord with ``|q'''| <= M3`` (bounded likewise) reaches zero. Transients
+below ``1e-17`` of an output's scale are dropped: during the bump the steady sinusoid's
+extremes are then known, and after it the last decaying mode's (see
 :func:`outputs_extremes`). Models whose ``A`` is defective (an SDOF at exactly critical
 damping, say) are evaluated from the matrix exponential of the system augmented with
 the input's generator instead.
@@ -56,6 +58,9 @@ _NEGLIGIBLE = 1e-17
 #: to the sum of the terms' magnitudes.
 _MARGIN = 1e-12
 _MAX_ITER = 12
+#: Relative allowance for the rounding of a bound computed as a sum of products of
+#: magnitudes (each rounded within a few ulps).
+_BOUND_ROUNDING = 1e-12
 _EPS = float(np.finfo(float).eps)
 #: Order of the Taylor polynomials that refine the roots of q'.
 _TAYLOR = 8
@@ -375,6 +380,9 @@ class _Phase:
         self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
         self.curvature = mag * (speed**2)[:, None, :]  # (P, J, K)
         self.curv_t = items_major(self.curvature)
+        # and of q''' (relative allowance for the rounding of the bound), (P, J, K)
+        self.jerk = mag * ((1.0 + _BOUND_ROUNDING) * speed**3)[:, None, :]
+        self.jerk_t = items_major(self.jerk)
         self.const_p = np.ascontiguousarray(const)
         self.at_zero = self.const_p + amp[:, :, 0].real  # q(0), (P, J)
         for k in range(1, n_comp):
@@ -455,28 +463,43 @@ class _Phase:
         Each component's magnitude is largest at one end of the window, so it bounds
         :meth:`interval_bound` on each of the window's intervals.
         """
+        return self.window_bounds(pts, lo, hi, size)[0]
+
+    def window_bounds(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                      size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`window_bound`, and ``sum_k |amp_k| |lambda_k|^3 max|exp(lambda_k t)|``,
+        a bound on ``|q'''|`` over the window (with its rounding allowance)."""
         rate = np.take(self.rate_p, pts, axis=0)
         e = np.exp(rate * np.where(rate <= 0, lo[:, None], hi[:, None]))  # (g, K)
         h = (hi - lo) / size
-        curv = np.take(self.curvature, pts, axis=0)
-        out = curv[:, :, 0] * e[:, :1]
-        for k in range(1, e.shape[1]):
-            out += curv[:, :, k] * e[:, k:k + 1]
-        out *= (0.125 * h * h)[:, None]
-        out += np.take(self.allowance, pts, axis=0)
-        return out
+        out = []
+        for coef in (self.curvature, self.jerk):
+            c = np.take(coef, pts, axis=0)
+            x = c[:, :, 0] * e[:, :1]
+            for k in range(1, e.shape[1]):
+                x += c[:, :, k] * e[:, k:k + 1]
+            out.append(x)
+        out[0] *= (0.125 * h * h)[:, None]
+        out[0] += np.take(self.allowance, pts, axis=0)
+        return out[0], out[1]
 
     def interval_bound(self, items: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """``h^2/8`` times ``sum_k |amp_k| |lambda_k|^2 max|exp(lambda_k t)|`` over ``[a,
         a + h]`` (``b = a + h``), a bound on ``h^2/8 |q''|`` there, plus the rounding
         allowance (twice where a component grows), for items ``items``."""
+        return self.interval_bounds(items, a, b)[0]
+
+    def interval_bounds(self, items: np.ndarray, a: np.ndarray,
+                        b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`interval_bound`, and ``sum_k |amp_k| |lambda_k|^3 max|exp(lambda_k t)|``,
+        a bound on ``|q'''|`` over ``[a, b]`` (with its rounding allowance)."""
         h = b - a
         rate = np.take(self.rate_t, items, axis=1)
-        w = np.take(self.curv_t, items, axis=1) * np.exp(rate * np.where(rate <= 0, a, b))
-        out = w.sum(axis=0)
+        e = np.exp(rate * np.where(rate <= 0, a, b))
+        out = (np.take(self.curv_t, items, axis=1) * e).sum(axis=0)
         out *= 0.125 * h * h
         out += self.allowance_t[items]
-        return out
+        return out, (np.take(self.jerk_t, items, axis=1) * e).sum(axis=0)
 
     def exact_points(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Every output of points ``pts`` at times ``t`` (1-D), shape ``(len(pts), J)``."""
@@ -849,8 +872,9 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 "light) or the bump is too long for the model's fastest mode"
             )
         it_all = ph.items_of(pts)
-        # h^2/8 times a bound on |q''| over each point's whole window, (points, J)
-        b0_all = ph.window_bound(pts, lo, hi, sizes)
+        # h^2/8 times a bound on |q''| over each point's whole window, and a bound on
+        # |q'''| there, (points, J)
+        b0_all, b3_all = ph.window_bounds(pts, lo, hi, sizes)
         group = (model + 1) * (int(sizes.max()) + 1) + sizes
         for key in np.unique(group):
             sel_all = _where(group == key)
@@ -876,7 +900,7 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 near |= val <= bottom + b0
                 flat = _where(near[:-1] | near[1:])
                 # of these, the intervals where q' changes sign or may vanish inside
-                # (with |q'''| <= |lambda|_max max|q''|); flat indices into (size, g, J)
+                # (with the window's bound on |q'''|); flat indices into (size, g, J)
                 ii, row = np.divmod(flat, sel.size * nj)
                 gi = row // nj
                 at_vs = flat + ii * (nj * sel.size) + gi * nj  # into (size + 1, g, 2 J)
@@ -891,7 +915,7 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 sure |= ub <= noise
                 k = _where(~sure)
                 h = (hi[sel] - lo[sel]) / size
-                m3 = (b0 * (8.0 / (h * h))[:, None]).reshape(-1) * ph.fastest[it_f]
+                m3 = b3_all[sel].reshape(-1)
                 sure[k] = _gap_may_vanish(ua[k], ub[k], m3[row[k]], h[gi[k]], noise[k])
                 keep = _where(sure)
                 gi, ii, at_vs = gi[keep], ii[keep], at_vs[keep]
@@ -902,16 +926,15 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
     if not parts:
         return np.zeros(0, int), np.zeros(0), np.zeros(0)
     item, a, b, qa, qb, da, db = (np.concatenate(x) for x in zip(*parts, strict=True))
-    # the interval's own bound on |q''|: the chord test again with it where q' keeps
-    # its sign
+    # the interval's own bounds on |q''| and |q'''|: the chord test again with the
+    # latter where q' keeps its sign
     h = b - a
     noise = ph.noise[item]
-    s2 = ph.interval_bound(item, a, b)
+    s2, s3 = ph.interval_bounds(item, a, b)
     ua, ub = np.abs(da), np.abs(db)
     sure = (da * db < 0) | (ua <= noise) | (ub <= noise)
     k = _where(~sure)
-    sure[k] = _gap_may_vanish(ua[k], ub[k], s2[k] * (8.0 / (h[k] * h[k]))
-                              * ph.fastest[item[k]], h[k], noise[k])
+    sure[k] = _gap_may_vanish(ua[k], ub[k], s3[k], h[k], noise[k])
     if not sure.all():
         keep = _where(sure)
         item, a, b, qa, qb, da, db, s2, h, noise = (
