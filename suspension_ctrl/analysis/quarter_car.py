@@ -190,15 +190,20 @@ def quarter_car_kernel(ratio: np.ndarray, zeta: np.ndarray, mass_ratio: float,
     exts = [e[back] for e in modal.outputs_peaks(
         m, range(len(rows)), [name == "tyre_force" for name in SPECTRUM_OUTPUTS])]
     for name, ext in zip(SPECTRUM_OUTPUTS, exts, strict=True):
-        out[f"peak_{name}"] = ext.peak
-        out[f"primary_{name}"] = ext.primary
-        out[f"residual_{name}"] = ext.residual
-        out[f"peak_time_{name}"] = ext.peak_time * to_tau
+        # each phase's max |q| and its time (the max's where they tie), then the larger
+        # (the primary's where they tie): Extremes.peak_time's choice
+        size, when = {}, {}
         for which in ("primary", "residual"):
-            mx, mn = getattr(ext, f"{which}_max"), getattr(ext, f"{which}_min")
-            t = np.where(np.abs(mx) >= np.abs(mn), getattr(ext, f"{which}_max_time"),
-                         getattr(ext, f"{which}_min_time"))
-            out[f"{which}_time_{name}"] = t * to_tau
+            mx = np.abs(getattr(ext, f"{which}_max"))
+            mn = np.abs(getattr(ext, f"{which}_min"))
+            size[which] = np.maximum(mx, mn)
+            when[which] = np.where(mx >= mn, getattr(ext, f"{which}_max_time"),
+                                   getattr(ext, f"{which}_min_time"))
+            out[f"{which}_{name}"] = size[which]
+            out[f"{which}_time_{name}"] = when[which] * to_tau
+        first = size["primary"] >= size["residual"]
+        out[f"peak_{name}"] = np.maximum(size["primary"], size["residual"])
+        out[f"peak_time_{name}"] = np.where(first, when["primary"], when["residual"]) * to_tau
         if name == "tyre_force":
             out["min_tyre_force"] = np.minimum(ext.primary_min, ext.residual_min)
     return out

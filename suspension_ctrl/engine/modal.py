@@ -503,12 +503,13 @@ class _Phase:
 
     def exact_points(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Every output of points ``pts`` at times ``t`` (1-D), shape ``(len(pts), J)``."""
-        e = np.exp(self.lam[pts] * t[:, None])
-        amp = self.amp[pts]
-        out = self.const_p[pts]
-        for k in range(e.shape[1]):
-            out += amp[:, :, k].real * e[:, None, k].real - amp[:, :, k].imag * e[:, None, k].imag
-        return out
+        # component-major (points along the rows), shapes (K, n) and (K, J, n)
+        e = np.exp(np.take(self.lam.T, pts, axis=1) * t)
+        amp = np.take(self.amp_t.reshape(-1, self.n_out, self.n_points), pts, axis=2)
+        out = np.take(self.const.reshape(self.n_out, self.n_points), pts, axis=1)
+        for k in range(e.shape[0]):
+            out += amp[k].real * e[k].real - amp[k].imag * e[k].imag
+        return out.T
 
     def grid(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, size: int,
              shared: bool = False) -> np.ndarray:
