@@ -381,8 +381,7 @@ class _Phase:
         self.curvature = mag * (speed**2)[:, None, :]  # (P, J, K)
         self.curv_t = items_major(self.curvature)
         # and of q''' (relative allowance for the rounding of the bound), (P, J, K)
-        self.jerk = mag * ((1.0 + _BOUND_ROUNDING) * speed**3)[:, None, :]
-        self.jerk_t = items_major(self.jerk)
+        self.jerk_t = items_major(mag * ((1.0 + _BOUND_ROUNDING) * speed**3)[:, None, :])
         self.const_p = np.ascontiguousarray(const)
         self.at_zero = self.const_p + amp[:, :, 0].real  # q(0), (P, J)
         for k in range(1, n_comp):
@@ -393,7 +392,6 @@ class _Phase:
         # rounding allowance of the bounds on h^2/8 |q''| (twice where a component grows,
         # whose bound is taken at both ends), (P, J)
         self.allowance_t = self.margin * (1.0 + np.tile(self.grows, n_out))
-        self.allowance = np.ascontiguousarray(self.allowance_t.reshape(n_out, n_pts).T)
         # grid coefficients per point, transposed: columns (values, slopes) x rows (Re,
         # Im of each component's amplitude, then of the constant, a component of
         # exponent 0), to multiply the conjugate exponentials' (Re, Im) pairs; see grid
@@ -469,19 +467,21 @@ class _Phase:
                       size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`window_bound`, and ``sum_k |amp_k| |lambda_k|^3 max|exp(lambda_k t)|``,
         a bound on ``|q'''|`` over the window (with its rounding allowance)."""
-        rate = np.take(self.rate_p, pts, axis=0)
-        e = np.exp(rate * np.where(rate <= 0, lo[:, None], hi[:, None]))  # (g, K)
+        # component-major (points along the rows): e (K, g), coefficients (K, J, g)
+        rate = np.take(self.rate_p.T, pts, axis=1)
+        e = np.exp(rate * np.where(rate <= 0, lo, hi))
         h = (hi - lo) / size
+        shape = (-1, self.n_out, self.n_points)
         out = []
-        for coef in (self.curvature, self.jerk):
-            c = np.take(coef, pts, axis=0)
-            x = c[:, :, 0] * e[:, :1]
-            for k in range(1, e.shape[1]):
-                x += c[:, :, k] * e[:, k:k + 1]
+        for coef in (self.curv_t, self.jerk_t):
+            c = np.take(coef.reshape(shape), pts, axis=2)
+            x = c[0] * e[0]
+            for k in range(1, e.shape[0]):
+                x += c[k] * e[k]
             out.append(x)
-        out[0] *= (0.125 * h * h)[:, None]
-        out[0] += np.take(self.allowance, pts, axis=0)
-        return out[0], out[1]
+        out[0] *= 0.125 * h * h
+        out[0] += np.take(self.allowance_t.reshape(shape[1:]), pts, axis=1)
+        return np.ascontiguousarray(out[0].T), np.ascontiguousarray(out[1].T)
 
     def interval_bound(self, items: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """``h^2/8`` times ``sum_k |amp_k| |lambda_k|^2 max|exp(lambda_k t)|`` over ``[a,
@@ -1099,7 +1099,9 @@ def _envelope_cut(amp: np.ndarray, sigma: np.ndarray, top: np.ndarray, bottom: n
     thr = np.where(magnitude, np.minimum(np.maximum(top, -bottom), -np.minimum(floor, bottom)),
                    np.minimum(top, -bottom))
     amps = [np.ascontiguousarray(amp[..., k]) for k in range(amp.shape[2])]
-    sigs = [sigma[:, k, None] for k in range(amp.shape[2])]
+    # each mode's rate for every output (operations on whole arrays run faster than
+    # against a column broadcast along the short rows)
+    sigs = [np.repeat(sigma[:, k, None], thr.shape[1], axis=1) for k in range(amp.shape[2])]
     cut = np.broadcast_to(t_max[:, None], thr.shape)
     ok = (thr > 0) & _across(np.logical_and, sigma > 0)[:, None] & (sum(amps) > thr)
     # ln E(S) is convex and decreasing: Newton's method from S = 0 stays below the root
