@@ -256,7 +256,11 @@ def modal_response(
     idx = idx_u[inv]
     x0, vec, vinv = x0_u[inv], vec_u[inv], vinv_u[inv]
     # per point: the sinusoidal part
-    shift = 1j * r[:, None, None] * np.eye(n) - a
+    # i r I - A, as 1j * r * eye(n) - a would round it (exactly)
+    shift = np.empty(a.shape, complex)
+    np.subtract(0.0, a, out=shift.real)
+    shift.imag = 0.0
+    shift.imag.reshape(-1, n * n)[:, ::n + 1] = r[:, None]
     try:
         x1 = np.linalg.solve(shift, _mv(b, u1)[..., None])[..., 0]
     except np.linalg.LinAlgError:
@@ -336,7 +340,8 @@ def _nice(counts: np.ndarray) -> np.ndarray:
     at least :data:`_MIN_INTERVALS`, so that grids come in few sizes)."""
     counts = np.maximum(counts, _MIN_INTERVALS)
     k = np.ceil(np.log2(counts) * 2.0) / 2.0
-    nice = np.where(k % 1 == 0, 2.0**k, 1.5 * 2.0 ** np.floor(k))
+    whole = np.floor(k)
+    nice = np.ldexp(np.where(k == whole, 1.0, 1.5), whole.astype(int))  # exact
     return np.maximum(nice, np.ceil(counts)).astype(int)
 
 
@@ -380,7 +385,7 @@ class _Phase:
         self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
         self.curvature = mag * (speed**2)[:, None, :]  # (P, J, K)
         self.curv_t = items_major(self.curvature)
-        # and of q''' (relative allowance for the rounding of the bound), (P, J, K)
+        # and of q''' (relative allowance for the rounding of the bound), (K, J P)
         self.jerk_t = items_major(mag * ((1.0 + _BOUND_ROUNDING) * speed**3)[:, None, :])
         self.const_p = np.ascontiguousarray(const)
         self.at_zero = self.const_p + amp[:, :, 0].real  # q(0), (P, J)
