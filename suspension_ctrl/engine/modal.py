@@ -426,7 +426,7 @@ class _Phase:
             Shape ``(n, len(items))``, in the outputs' units per ``theta**k``.
         """
         lam = np.take(self.lam_t, items, axis=1)
-        w = np.take(self.amp_t, items, axis=1) * np.exp(lam * t)
+        w = np.take(self.amp_t, items, axis=1) * np.exp(lam * t.astype(complex))
         out = np.empty((n, items.size))
         for k in range(n):
             if k:
@@ -758,11 +758,13 @@ def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: n
         # the Halley step is within (|lambda| x)^2 relative of the root where |lambda| x is
         # small: two Newton steps then reach rounding
         for _ in range(2):
-            g = c[-1]
+            g = c[-1].copy()
             dg = np.zeros(a.size)
-            for k in range(_TAYLOR - 2, -1, -1):
-                dg = dg * x + g
-                g = g * x + c[k]
+            for k in range(_TAYLOR - 2, -1, -1):  # Horner, in place
+                dg *= x
+                dg += g
+                g *= x
+                g += c[k]
             with np.errstate(divide="ignore", invalid="ignore"):
                 x_new = np.clip(x - g / dg, xlo, xhi)
             x_new = np.where(np.isfinite(x_new), x_new, x)
