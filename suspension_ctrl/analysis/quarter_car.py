@@ -7,6 +7,7 @@ displacements over ``hb``, tyre force over ``kt hb``.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -164,10 +165,20 @@ def normalised_matrices(
     zeta: np.ndarray, mass_ratio: float, stiffness_ratio: float
 ) -> tuple[np.ndarray, ...]:
     """Normalised ``(A, B, C, D)`` stacked over ``zeta`` (``ms = 1``, ``wn1 = 1``)."""
-    out = [QuarterCar.from_ratios(zeta=float(z), mass_ratio=mass_ratio,
-                                  stiffness_ratio=stiffness_ratio).matrices(normalised=True)
+    out = [_car_matrices(float(z), float(mass_ratio), float(stiffness_ratio))
            for z in np.atleast_1d(zeta)]
     return tuple(np.stack(x) for x in zip(*out, strict=True))
+
+
+@functools.lru_cache(maxsize=1024)
+def _car_matrices(zeta: float, mass_ratio: float,
+                  stiffness_ratio: float) -> tuple[np.ndarray, ...]:
+    """Normalised ``(A, B, C, D)`` of one car (read-only: shared by the cache)."""
+    mats = QuarterCar.from_ratios(zeta=zeta, mass_ratio=mass_ratio,
+                                  stiffness_ratio=stiffness_ratio).matrices(normalised=True)
+    for x in mats:
+        x.flags.writeable = False
+    return mats
 
 
 #: Typical cost of one quarter-car spectrum point [s] (sets a sweep's chunk size).
@@ -192,22 +203,27 @@ def quarter_car_kernel(ratio: np.ndarray, zeta: np.ndarray, mass_ratio: float,
     a, b, c, d = normalised_matrices(zu, mass_ratio, stiffness_ratio)
     rows = [QC_OUTPUTS.index(o) for o in SPECTRUM_OUTPUTS.values()]
     c, d = c[:, rows], d[:, rows]
-    m = modal.modal_response(a[iz], b[iz], c[iz], d[iz], ratio[order])
+    m = modal.modal_response(a[iz], b[iz], c[iz], d[iz], ratio[order], models=iz)
     to_tau = ratio / modal.TWO_PI
     out = {}
     # only the tyre force's least value is wanted signed; of the others, max |q|
     exts = [e[back] for e in modal.outputs_peaks(
         m, range(len(rows)), [name == "tyre_force" for name in SPECTRUM_OUTPUTS])]
     for name, ext in zip(SPECTRUM_OUTPUTS, exts, strict=True):
-        out[f"peak_{name}"] = ext.peak
-        out[f"primary_{name}"] = ext.primary
-        out[f"residual_{name}"] = ext.residual
-        out[f"peak_time_{name}"] = ext.peak_time * to_tau
+        # each phase's max |q| and its time (the max's where they tie), then the larger
+        # (the primary's where they tie): Extremes.peak_time's choice
+        size, when = {}, {}
         for which in ("primary", "residual"):
-            mx, mn = getattr(ext, f"{which}_max"), getattr(ext, f"{which}_min")
-            t = np.where(np.abs(mx) >= np.abs(mn), getattr(ext, f"{which}_max_time"),
-                         getattr(ext, f"{which}_min_time"))
-            out[f"{which}_time_{name}"] = t * to_tau
+            mx = np.abs(getattr(ext, f"{which}_max"))
+            mn = np.abs(getattr(ext, f"{which}_min"))
+            size[which] = np.maximum(mx, mn)
+            when[which] = np.where(mx >= mn, getattr(ext, f"{which}_max_time"),
+                                   getattr(ext, f"{which}_min_time"))
+            out[f"{which}_{name}"] = size[which]
+            out[f"{which}_time_{name}"] = when[which] * to_tau
+        first = size["primary"] >= size["residual"]
+        out[f"peak_{name}"] = np.maximum(size["primary"], size["residual"])
+        out[f"peak_time_{name}"] = np.where(first, when["primary"], when["residual"]) * to_tau
         if name == "tyre_force":
             out["min_tyre_force"] = np.minimum(ext.primary_min, ext.residual_min)
     return out

@@ -19,9 +19,11 @@ the fastest of the input and the modes and solved by Halley's method with the ex
 ``q''`` and ``q'''``. Brackets that cannot hold the largest (or smallest) value are
 dropped first: on an interval of width ``h`` where ``|q''| <= M`` (bounded from the
 modal magnitudes), ``q`` lies below the two parabolas through its ends with the end
-slopes and curvature ``M``, so the interval's maximum is bounded by their crossing.
-Transients below ``1e-17`` of an output's scale are dropped: during the bump the steady
-sinusoid's extremes are then known, and after it the last decaying mode's (see
+slopes and curvature ``M``, so the interval's maximum is bounded by their crossing;
+where ``q'`` keeps one sign at both ends, it can vanish inside only if the parabola
+below its chord with ``|q'''| <= M3`` (bounded likewise) reaches zero. Transients
+below ``1e-17`` of an output's scale are dropped: during the bump the steady sinusoid's
+extremes are then known, and after it the last decaying mode's (see
 :func:`outputs_extremes`). Models whose ``A`` is defective (an SDOF at exactly critical
 damping, say) are evaluated from the matrix exponential of the system augmented with
 the input's generator instead.
@@ -56,6 +58,9 @@ _NEGLIGIBLE = 1e-17
 #: to the sum of the terms' magnitudes.
 _MARGIN = 1e-12
 _MAX_ITER = 12
+#: Relative allowance for the rounding of a bound computed as a sum of products of
+#: magnitudes (each rounded within a few ulps).
+_BOUND_ROUNDING = 1e-12
 _EPS = float(np.finfo(float).eps)
 #: Order of the Taylor polynomials that refine the roots of q'.
 _TAYLOR = 8
@@ -146,7 +151,7 @@ def _unique_models(*mats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if p == 1 or np.all(flat == flat[:1]):
         return np.zeros(1, int), np.zeros(p, int)
     # runs of equal rows first: only their first rows need comparing
-    starts = _where(np.concatenate([[True], np.any(flat[1:] != flat[:-1], axis=1)]))
+    starts = _where(np.concatenate([[True], _across(np.logical_or, flat[1:] != flat[:-1])]))
     if starts.size < p // 4:
         first, inverse = _unique_models(flat[starts])
         run = np.repeat(np.arange(starts.size), np.diff(np.append(starts, p)))
@@ -172,7 +177,8 @@ def _check_resonance(a: np.ndarray, lam: np.ndarray, cond_vec: np.ndarray,
     limit = 1.0 / np.finfo(float).eps
     gap = np.abs(1j * r[:, None] - lam)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        spread = np.nan_to_num(gap.max(axis=1) / gap.min(axis=1), nan=np.inf)
+        spread = np.nan_to_num(_across(np.maximum, gap) / _across(np.minimum, gap),
+                               nan=np.inf)
         bad = spread > 2.0 * limit
         unsure = ~bad & (spread * cond_vec**2 > 0.5 * limit)
     if np.any(unsure):
@@ -188,7 +194,8 @@ def _check_resonance(a: np.ndarray, lam: np.ndarray, cond_vec: np.ndarray,
 
 
 def modal_response(
-    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, ratio: np.ndarray
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, ratio: np.ndarray,
+    models: np.ndarray | None = None,
 ) -> ModalBumpResponse:
     """Modal form of the bump response of ``P`` linear models.
 
@@ -202,6 +209,9 @@ def modal_response(
         and ``y'`` (``m = 2``).
     ratio : ndarray, shape (P,)
         Frequency ratios ``r = w / wn`` [-].
+    models : ndarray of int, shape (P,), optional
+        Each point's model, when the caller knows it: points of one model must have
+        identical matrices. Found by comparing the matrices otherwise.
 
     Returns
     -------
@@ -217,7 +227,11 @@ def modal_response(
     a, b, c, d = (np.asarray(x, float) for x in (a, b, c, d))
     n = a.shape[-1]
     u0, u1 = _inputs(b.shape[-1], r)
-    first, inv = _unique_models(a, b, c, d)
+    if models is None:
+        first, inv = _unique_models(a, b, c, d)
+    else:
+        _, first, inv = np.unique(models, return_index=True, return_inverse=True)
+        inv = inv.ravel()
     au, bu, cu, du = a[first], b[first], c[first], d[first]
     lam_u, vec_u = np.linalg.eig(au)
     cond = np.linalg.cond(vec_u)
@@ -242,7 +256,11 @@ def modal_response(
     idx = idx_u[inv]
     x0, vec, vinv = x0_u[inv], vec_u[inv], vinv_u[inv]
     # per point: the sinusoidal part
-    shift = 1j * r[:, None, None] * np.eye(n) - a
+    # i r I - A, as 1j * r * eye(n) - a would round it (exactly)
+    shift = np.empty(a.shape, complex)
+    np.subtract(0.0, a, out=shift.real)
+    shift.imag = 0.0
+    shift.imag.reshape(-1, n * n)[:, ::n + 1] = r[:, None]
     try:
         x1 = np.linalg.solve(shift, _mv(b, u1)[..., None])[..., 0]
     except np.linalg.LinAlgError:
@@ -280,6 +298,38 @@ def _fold_plan(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return idx, np.take_along_axis(weight, idx, axis=1) * kept
 
 
+def _across(ufunc: np.ufunc, x: np.ndarray) -> np.ndarray:
+    """``ufunc.reduce(x, axis=-1)`` for a short last axis (the modes or outputs of each
+    point), one column at a time: the same result for ``maximum``, ``minimum``,
+    ``logical_and`` and ``logical_or``, at the speed of operations along the points
+    (reductions along short rows are slow)."""
+    out = x[..., 0].copy()
+    for j in range(1, x.shape[-1]):
+        ufunc(out, x[..., j], out=out)
+    return out
+
+
+def _arg_across(x: np.ndarray, largest: bool = False) -> np.ndarray:
+    """``argmin`` (or ``argmax``) of ``x`` along its short last axis, one column at a
+    time: the first of equal values, as numpy's (``x`` without nan)."""
+    best = x[..., 0].copy()
+    arg = np.zeros(best.shape, int)
+    for j in range(1, x.shape[-1]):
+        better = x[..., j] > best if largest else x[..., j] < best
+        np.copyto(best, x[..., j], where=better)
+        arg[better] = j
+    return arg
+
+
+def _sort_across(x: np.ndarray) -> np.ndarray:
+    """``np.sort(x, axis=-1)`` (``x`` without nan), by minimum and maximum for one or two
+    columns."""
+    if x.shape[-1] == 2:
+        return np.stack([np.minimum(x[..., 0], x[..., 1]), np.maximum(x[..., 0], x[..., 1])],
+                        axis=-1)
+    return np.sort(x, axis=-1)
+
+
 def _where(mask: np.ndarray) -> np.ndarray:
     """Flat indices of the true elements of ``mask``."""
     return mask.ravel().nonzero()[0]
@@ -290,7 +340,8 @@ def _nice(counts: np.ndarray) -> np.ndarray:
     at least :data:`_MIN_INTERVALS`, so that grids come in few sizes)."""
     counts = np.maximum(counts, _MIN_INTERVALS)
     k = np.ceil(np.log2(counts) * 2.0) / 2.0
-    nice = np.where(k % 1 == 0, 2.0**k, 1.5 * 2.0 ** np.floor(k))
+    whole = np.floor(k)
+    nice = np.ldexp(np.where(k == whole, 1.0, 1.5), whole.astype(int))  # exact
     return np.maximum(nice, np.ceil(counts)).astype(int)
 
 
@@ -319,35 +370,42 @@ class _Phase:
         self.item_p = np.tile(np.arange(n_pts), n_out)
         self.amp_t = np.ascontiguousarray(amp.transpose(2, 1, 0).reshape(n_comp, -1))
         self.lam_t = np.tile(self.lam.T, n_out)
-        self.mag_t = np.abs(self.amp_t)
-        self.speed_t = np.abs(self.lam_t)
-        self.rate_t = np.ascontiguousarray(self.lam_t.real)
-        self.fastest = self.speed_t.max(axis=0)
+        mag = np.abs(amp)
+        speed = np.abs(self.lam)
+
+        def items_major(x: np.ndarray) -> np.ndarray:  # (P, J, K) -> (K, J P)
+            return np.ascontiguousarray(x.transpose(2, 1, 0).reshape(n_comp, -1))
+
+        self.mag_t = items_major(mag)
+        self.speed_t = np.tile(speed.T, n_out)
+        self.rate_t = np.tile(self.lam.real.T, n_out)
+        self.fastest = np.tile(_across(np.maximum, speed), n_out)
         self.const = np.ascontiguousarray(const.T).reshape(-1)
         self.margin = _MARGIN * (self.mag_t.sum(axis=0) + np.abs(self.const)) + 1e-300
         self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
-        speed2 = np.abs(self.lam) ** 2
-        mag = np.abs(amp)
-        self.curvature = mag * speed2[:, None, :]  # (P, J, K)
+        self.curvature = mag * (speed**2)[:, None, :]  # (P, J, K)
+        self.curv_t = items_major(self.curvature)
+        # and of q''' (relative allowance for the rounding of the bound), (K, J P)
+        self.jerk_t = items_major(mag * ((1.0 + _BOUND_ROUNDING) * speed**3)[:, None, :])
         self.const_p = np.ascontiguousarray(const)
         self.at_zero = self.const_p + amp[:, :, 0].real  # q(0), (P, J)
         for k in range(1, n_comp):
             self.at_zero += amp[:, :, k].real
-        self.grows = (self.lam.real > 0).any(axis=1)
-        # grid coefficients per point: rows (Re, Im of each component's exponential, its
-        # magnitude, 1) x columns (values, slopes, curvature bounds); see grid
-        nk = 2 * n_comp
-        coef = np.zeros((n_pts, 3 * n_comp + 1, 3 * n_out))
-        parts = coef[:, :nk].reshape(n_pts, n_comp, 2, 3 * n_out)
-        for cols, x in ((slice(0, n_out), amp), (slice(n_out, 2 * n_out),
-                                                 amp * self.lam[:, None, :])):
-            x = x.transpose(0, 2, 1)
-            parts[:, :, 0, cols] = x.real
-            parts[:, :, 1, cols] = -x.imag
-        coef[:, nk:-1, 2 * n_out:] = self.curvature.transpose(0, 2, 1)
-        coef[:, -1, :n_out] = const
-        coef[:, -1, 2 * n_out:] = self.margin.reshape(n_out, n_pts).T
-        self.coef = coef
+        self.rate_p = np.ascontiguousarray(self.lam.real)
+        self.grows = _across(np.logical_or, self.rate_p > 0)
+        self.lam_conj = np.concatenate([np.conj(self.lam), np.zeros((n_pts, 1))], axis=1)
+        # rounding allowance of the bounds on h^2/8 |q''| (twice where a component grows,
+        # whose bound is taken at both ends), (P, J)
+        self.allowance_t = self.margin * (1.0 + np.tile(self.grows, n_out))
+        # grid coefficients per point, transposed: columns (values, slopes) x rows (Re,
+        # Im of each component's amplitude, then of the constant, a component of
+        # exponent 0), to multiply the conjugate exponentials' (Re, Im) pairs; see grid
+        x = np.empty((n_pts, 2 * n_out, n_comp + 1), complex)
+        x[:, :n_out, :n_comp] = amp
+        np.multiply(amp, self.lam[:, None, :], out=x[:, n_out:, :n_comp])
+        x[:, :n_out, n_comp] = const
+        x[:, n_out:, n_comp] = 0.0
+        self.coef_t = x.view(float)  # (P, 2 J, 2 K + 2)
         self.amp = amp
 
     @property
@@ -368,7 +426,7 @@ class _Phase:
             Shape ``(n, len(items))``, in the outputs' units per ``theta**k``.
         """
         lam = np.take(self.lam_t, items, axis=1)
-        w = np.take(self.amp_t, items, axis=1) * np.exp(lam * t)
+        w = np.take(self.amp_t, items, axis=1) * np.exp(lam * t.astype(complex))
         out = np.empty((n, items.size))
         for k in range(n):
             if k:
@@ -399,86 +457,134 @@ class _Phase:
             out[k] = w.sum(axis=0)
         return out
 
+    def window_bound(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                     size: np.ndarray) -> np.ndarray:
+        """``h^2/8`` times a bound on ``|q''|`` over the whole window ``[lo, hi]`` of each
+        of points ``pts`` (``size`` intervals of width ``h``), plus the rounding
+        allowance (twice where a component grows), shape ``(len(pts), J)``.
+
+        Each component's magnitude is largest at one end of the window, so it bounds
+        :meth:`interval_bound` on each of the window's intervals.
+        """
+        return self.window_bounds(pts, lo, hi, size)[0]
+
+    def window_bounds(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                      size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`window_bound`, and ``sum_k |amp_k| |lambda_k|^3 max|exp(lambda_k t)|``,
+        a bound on ``|q'''|`` over the window (with its rounding allowance)."""
+        # component-major (points along the rows): e (K, g), coefficients (K, J, g)
+        rate = np.take(self.rate_p.T, pts, axis=1)
+        e = np.exp(rate * np.where(rate <= 0, lo, hi))
+        h = (hi - lo) / size
+        shape = (-1, self.n_out, self.n_points)
+        out = []
+        for coef in (self.curv_t, self.jerk_t):
+            c = np.take(coef.reshape(shape), pts, axis=2)
+            x = c[0] * e[0]
+            for k in range(1, e.shape[0]):
+                x += c[k] * e[k]
+            out.append(x)
+        out[0] *= 0.125 * h * h
+        out[0] += np.take(self.allowance_t.reshape(shape[1:]), pts, axis=1)
+        return np.ascontiguousarray(out[0].T), np.ascontiguousarray(out[1].T)
+
+    def interval_bound(self, items: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """``h^2/8`` times ``sum_k |amp_k| |lambda_k|^2 max|exp(lambda_k t)|`` over ``[a,
+        a + h]`` (``b = a + h``), a bound on ``h^2/8 |q''|`` there, plus the rounding
+        allowance (twice where a component grows), for items ``items``."""
+        return self.interval_bounds(items, a, b)[0]
+
+    def interval_bounds(self, items: np.ndarray, a: np.ndarray,
+                        b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`interval_bound`, and ``sum_k |amp_k| |lambda_k|^3 max|exp(lambda_k t)|``,
+        a bound on ``|q'''|`` over ``[a, b]`` (with its rounding allowance)."""
+        h = b - a
+        rate = np.take(self.rate_t, items, axis=1)
+        e = np.exp(rate * np.where(rate <= 0, a, b))
+        out = (np.take(self.curv_t, items, axis=1) * e).sum(axis=0)
+        out *= 0.125 * h * h
+        out += self.allowance_t[items]
+        return out, (np.take(self.jerk_t, items, axis=1) * e).sum(axis=0)
+
     def exact_points(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Every output of points ``pts`` at times ``t`` (1-D), shape ``(len(pts), J)``."""
-        e = np.exp(self.lam[pts] * t[:, None])
-        amp = self.amp[pts]
-        out = self.const_p[pts]
-        for k in range(e.shape[1]):
-            out += amp[:, :, k].real * e[:, None, k].real - amp[:, :, k].imag * e[:, None, k].imag
-        return out
+        # component-major (points along the rows), shapes (K, n) and (K, J, n)
+        e = np.exp(np.take(self.lam.T, pts, axis=1) * t)
+        amp = np.take(self.amp_t.reshape(-1, self.n_out, self.n_points), pts, axis=2)
+        out = np.take(self.const.reshape(self.n_out, self.n_points), pts, axis=1)
+        for k in range(e.shape[0]):
+            out += amp[k].real * e[k].real - amp[k].imag * e[k].imag
+        return out.T
 
     def grid(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, size: int,
-             shared: bool = False, bounds: bool = True) -> np.ndarray:
+             shared: bool = False) -> np.ndarray:
         """Values and slopes of every output of points ``pts`` on uniform grids.
 
         The grid of point ``pts[i]`` is ``lo[i] + (hi[i] - lo[i]) k / size``, ``k = 0
         .. size``; see :meth:`_basis` for its exponentials. With ``shared``, the points
         have the same exponents and grids, whose exponentials are then computed once.
 
-        With ``bounds``, also ``h^2/8`` times ``sum_k |amp_k| |lambda_k|^2 |exp(lambda_k
-        t)|`` at the samples, plus the rounding allowance, from the same matrix product;
-        over an interval this bound on ``|q''|`` is largest at its earlier end where
-        every component decays.
-
         Returns
         -------
         ndarray
-            Shape ``(size + 1, len(pts), 3 J)``: at each sample the values of the ``J``
-            outputs, their slopes and (with ``bounds``, else zero) their bounds.
+            Shape ``(size + 1, len(pts), 2 J)``: at each sample the values of the ``J``
+            outputs and their slopes.
         """
         if shared:
-            basis = self._basis(pts[:1], lo[:1], hi[:1], size, bounds)[0].T
+            basis = self._basis(pts[:1], lo[:1], hi[:1], size)[0]
         else:
-            basis = self._basis(pts, lo, hi, size, bounds).transpose(0, 2, 1)
-        out = np.empty((size + 1, pts.size, self.coef.shape[2]))
-        np.matmul(basis, np.take(self.coef, pts, axis=0), out=out.transpose(1, 0, 2))
+            basis = self._basis(pts, lo, hi, size)
+        out = np.empty((size + 1, pts.size, self.coef_t.shape[1]))
+        np.matmul(basis, np.take(self.coef_t, pts, axis=0).transpose(0, 2, 1),
+                  out=out.transpose(1, 0, 2))
         return out
 
-    def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, size: int,
-               bounds: bool = True) -> np.ndarray:
-        """Real and imaginary parts of the exponentials on the grids, ``h^2/8`` times
-        their magnitudes (with ``bounds``, else zero) and a row of ones, shape ``(g, 3 K
-        + 1, size + 1)``; see :func:`_exp_runs`."""
-        g = pts.size
+    def _basis(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+               size: int) -> np.ndarray:
+        """Real and imaginary parts of the conjugate components' exponentials on the
+        grids, then of the constant's (a component of exponent 0, so 1 and 0), shape
+        ``(g, size + 1, 2 K + 2)`` (a view of a sample-major array); see
+        :func:`_exp_runs`. With the coefficients' real and imaginary parts, ``Re(c
+        exp(lambda t)) = Re c Re e + Im c Im conj(e)``."""
         n1 = size + 1
         block = min(n1, 64)
         h = (hi - lo) / size
-        starts = lo[:, None, None] + (block * h)[:, None, None] * np.arange(-(-n1 // block))
-        lam = self.lam[pts]
-        n_comp = lam.shape[1]
-        basis = np.empty((g, 3 * n_comp + 1, n1))
-        e = _exp_runs(lam, h, starts, block, n1)
-        basis[:, 0:2 * n_comp:2] = e.real
-        basis[:, 1:2 * n_comp:2] = e.imag
-        basis[:, 2 * n_comp:-1] = (_exp_runs(lam.real, h, starts, block, n1, h * h / 8.0)
-                                   if bounds else 0.0)
-        basis[:, -1] = 1.0
-        return basis
+        starts = lo + (block * h) * np.arange(-(-n1 // block))[:, None]
+        e = _exp_runs(np.take(self.lam_conj, pts, axis=0), h, starts, block, n1)
+        return e.view(float).transpose(1, 0, 2)
 
 
-def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int, n1: int,
-              scale: np.ndarray | None = None) -> np.ndarray:
-    """``scale exp(rate (lo + k h))``, ``k < n1``, shape ``(g, K, n1)``, for ``rate`` of
-    shape ``(g, K)`` (real or complex).
+def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
+              n1: int) -> np.ndarray:
+    """``exp(rate (lo + k h))``, ``k < n1``, shape ``(n1, g, K)``, for ``rate`` of shape
+    ``(g, K)`` (real or complex).
 
     Sample ``k = B u + v`` (``v < B``) is ``exp(rate starts[u])``, computed directly,
-    times ``exp(rate v h)``, a running product of fewer than ``B`` factors (``B`` is at
-    most 64, so within some hundred ulps). ``starts`` has shape ``(g, 1, U)``, ``starts[u]
-    = lo + B u h``.
+    times ``exp(rate v h)``, a product of at most ``2 log2 B`` factors ``exp(rate h)``
+    raised to powers of two (``B`` is at most 64, so within about a hundred ulps): the
+    powers ``v < m`` times ``exp(rate m h)`` give ``m <= v < 2 m``. ``starts`` has
+    shape ``(U, g)``, ``starts[u] = lo + B u h``. A zero rate gives exactly 1.
     """
     g, n_comp = rate.shape
-    zv = np.empty((g, n_comp, block), rate.dtype)
-    zv[:, :, 0] = 1.0
-    zv[:, :, 1:] = np.exp(rate * h[:, None])[:, :, None]
-    np.multiply.accumulate(zv, axis=2, out=zv)
-    zu = np.exp(rate[:, :, None] * starts)  # (g, K, U)
-    if scale is not None:
-        zu *= scale[:, None, None]
-    if zu.shape[2] == 1:
-        zv *= zu
-        return zv[:, :, :n1]
-    return (zu[:, :, :, None] * zv[:, :, None, :]).reshape(g, n_comp, -1)[:, :, :n1]
+    zv = np.empty((block, g, n_comp), rate.dtype)
+    zv[0] = 1.0
+    if block > 1:
+        zm = np.exp(rate * h[:, None])  # exp(rate m h), m = 1, 2, 4, ...
+        zv[1] = zm
+        m = 2
+        while m < block:
+            zm = zm * zm
+            k = min(m, block - m)
+            np.multiply(zv[:k], zm, out=zv[m:m + k])
+            m *= 2
+    if block == n1 and not starts.any():  # grids from 0: exp(rate 0) = 1
+        return zv
+    zu = np.exp(starts[:, :, None] * rate)  # (U, g, K)
+    out = np.empty((n1, g, n_comp), rate.dtype)
+    for u in range(starts.shape[0]):
+        k = min(block, n1 - u * block)
+        np.multiply(zv[:k], zu[u], out=out[u * block:u * block + k])
+    return out
 
 
 def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
@@ -502,15 +608,22 @@ def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
 def _chord_may_vanish(da: np.ndarray, db: np.ndarray, m3: np.ndarray, h: np.ndarray,
                       noise: np.ndarray) -> np.ndarray:
     """Whether ``q'`` (``da``, ``db`` at the ends of an interval of width ``h``, of one
-    sign or zero) may vanish inside given ``|q'''| <= m3``.
+    sign or zero) may vanish inside given ``|q'''| <= m3``; see :func:`_gap_may_vanish`.
+    """
+    sgn = np.where(da != 0, np.sign(da), np.sign(db))
+    return _gap_may_vanish(sgn * da, sgn * db, m3, h, noise)
+
+
+def _gap_may_vanish(ua: np.ndarray, ub: np.ndarray, m3: np.ndarray, h: np.ndarray,
+                    noise: np.ndarray) -> np.ndarray:
+    """Whether ``q'`` may vanish inside an interval of width ``h`` given ``|q'''| <=
+    m3``, where ``ua``, ``ub`` >= 0 are its ends' values times the sign they share.
 
     ``q'`` keeps above its chord less ``m3 s (h - s)/2``: it can reach zero (to within
     ``noise``) only where that parabola does.
     """
-    sgn = np.where(da != 0, np.sign(da), np.sign(db))
-    ua, ub = sgn * da, sgn * db
     m3 = np.maximum(m3, 1e-300)
-    x = np.clip(0.5 * h - (ub - ua) / (m3 * h), 0.0, h)
+    x = np.minimum(np.maximum(0.5 * h - (ub - ua) / (m3 * h), 0.0), h)
     return ua + (ub - ua) * x / h - 0.5 * m3 * x * (h - x) <= noise
 
 
@@ -645,30 +758,35 @@ def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: n
         # the Halley step is within (|lambda| x)^2 relative of the root where |lambda| x is
         # small: two Newton steps then reach rounding
         for _ in range(2):
-            g = c[-1]
+            g = c[-1].copy()
             dg = np.zeros(a.size)
-            for k in range(_TAYLOR - 2, -1, -1):
-                dg = dg * x + g
-                g = g * x + c[k]
+            for k in range(_TAYLOR - 2, -1, -1):  # Horner, in place
+                dg *= x
+                dg += g
+                g *= x
+                g += c[k]
             with np.errstate(divide="ignore", invalid="ignore"):
                 x_new = np.clip(x - g / dg, xlo, xhi)
             x_new = np.where(np.isfinite(x_new), x_new, x)
             moved, x = np.abs(x_new - x), x_new
         ok = ((np.abs(x) * ph.fastest[item[a]] <= 0.02)
               & (moved <= 4.0 * _EPS * np.maximum(np.abs(ta + x), 1e-300)))
+        # q at ta + x from its Taylor polynomial (kept where converged)
+        v = d[_TAYLOR] * x
+        for k in range(_TAYLOR - 1, 0, -1):
+            v += d[k]
+            v *= x
+        v += d[0]
+        if ok.all():
+            t_out[a] = ta + x
+            v_out[a] = v
+            active = a[:0]
+            break
         fin = a[ok]
-        xo = x[ok]
-        dk = d[:, ok]
-        v = dk[_TAYLOR].copy()
-        for k in range(_TAYLOR - 1, -1, -1):
-            v *= xo
-            v += dk[k]
-        t_out[fin] = ta[ok] + xo
-        v_out[fin] = v
+        t_out[fin] = ta[ok] + x[ok]
+        v_out[fin] = v[ok]
         t[a] = np.clip(ta + x, lo_a, hi_a)
         active = a[~ok]
-        if active.size == 0:
-            break
     if active.size:
         t_out[active] = t[active]
         v_out[active] = ph.value(item[active], t[active])
@@ -762,6 +880,9 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 "light) or the bump is too long for the model's fastest mode"
             )
         it_all = ph.items_of(pts)
+        # h^2/8 times a bound on |q''| over each point's whole window, and a bound on
+        # |q'''| there, (points, J)
+        b0_all, b3_all = ph.window_bounds(pts, lo, hi, sizes)
         group = (model + 1) * (int(sizes.max()) + 1) + sizes
         for key in np.unique(group):
             sel_all = _where(group == key)
@@ -777,48 +898,55 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
                 vmax, vmin = val.max(axis=0), val.min(axis=0)
                 best_hi[it] = np.maximum(best_hi[it], vmax)
                 best_lo[it] = np.minimum(best_lo[it], vmin)
-                # near an extreme: the larger |q - mid| at an interval's ends plus its
-                # bound reaches half, with [mid - half, mid + half] the range of values
-                # to reach
+                # near an extreme: an interval's max is at most the larger end value plus
+                # h^2/8 max|q''| over it, its min at least the smaller less that, which
+                # must reach the values known to be reached (top) or passed (bottom);
+                # first with the window's bound on |q''|
                 top, bottom = _targets(magnitude[it], floor[it], vmax, vmin)
-                mid, half = 0.5 * (top + bottom), 0.5 * (top - bottom)
-                dev = np.subtract(val, mid)
-                np.abs(dev, out=dev)
-                far = np.maximum(dev[:-1], dev[1:])
-                far += vs[:-1, :, 2 * nj:]
-                grows = ph.grows[pts[sel]]
-                grow = _where(grows)
-                if grow.size:
-                    far[:, grow] += vs[1:, grow, 2 * nj:]
-                flat = _where(far >= half)
+                b0 = b0_all[sel]
+                near = val >= top - b0
+                near |= val <= bottom + b0
+                flat = _where(near[:-1] | near[1:])
                 # of these, the intervals where q' changes sign or may vanish inside
-                # (with |q'''| <= |lambda|_max max|q''|); flat indices into (size, g, J)
+                # (with the window's bound on |q'''|); flat indices into (size, g, J)
                 ii, row = np.divmod(flat, sel.size * nj)
                 gi = row // nj
-                at_vs = flat + ii * (2 * nj * sel.size) + gi * (2 * nj)  # into (size + 1, g, 3 J)
+                at_vs = flat + ii * (nj * sel.size) + gi * nj  # into (size + 1, g, 2 J)
                 vs_flat = vs.reshape(-1)
-                nxt = 3 * nj * sel.size
+                nxt = 2 * nj * sel.size
                 da, db = vs_flat[at_vs + nj], vs_flat[at_vs + (nxt + nj)]
-                s2 = vs_flat[at_vs + 2 * nj]
-                if grow.size:
-                    s2 = np.where(grows[gi], s2 + vs_flat[at_vs + (nxt + 2 * nj)], s2)
-                item = it.reshape(-1)[row]
-                noise = ph.noise[item]
-                h = ((hi[sel] - lo[sel]) / size)[gi]
-                m3 = s2 * (8.0 / (h * h)) * ph.fastest[item]
-                keep = _where((da * db < 0) | (np.abs(da) <= noise)
-                                      | (np.abs(db) <= noise)
-                                      | _chord_may_vanish(da, db, m3, h, noise))
+                it_f = it.reshape(-1)
+                noise = ph.noise[it_f][row]
+                ua, ub = np.abs(da), np.abs(db)
+                sure = da * db < 0
+                sure |= ua <= noise
+                sure |= ub <= noise
+                k = _where(~sure)
+                h = (hi[sel] - lo[sel]) / size
+                m3 = b3_all[sel].reshape(-1)
+                sure[k] = _gap_may_vanish(ua[k], ub[k], m3[row[k]], h[gi[k]], noise[k])
+                keep = _where(sure)
                 gi, ii, at_vs = gi[keep], ii[keep], at_vs[keep]
                 lo_g, span = lo[sel][gi], (hi[sel] - lo[sel])[gi]
-                parts.append((item[keep], lo_g + span * frac[ii], lo_g + span * frac[ii + 1],
-                              vs_flat[at_vs], vs_flat[at_vs + nxt], da[keep], db[keep],
-                              s2[keep]))
+                parts.append((it_f[row[keep]], lo_g + span * frac[ii],
+                              lo_g + span * frac[ii + 1], vs_flat[at_vs],
+                              vs_flat[at_vs + nxt], da[keep], db[keep]))
     if not parts:
         return np.zeros(0, int), np.zeros(0), np.zeros(0)
-    item, a, b, qa, qb, da, db, s2 = (np.concatenate(x) for x in zip(*parts, strict=True))
+    item, a, b, qa, qb, da, db = (np.concatenate(x) for x in zip(*parts, strict=True))
+    # the interval's own bounds on |q''| and |q'''|: the chord test again with the
+    # latter where q' keeps its sign
     h = b - a
     noise = ph.noise[item]
+    s2, s3 = ph.interval_bounds(item, a, b)
+    ua, ub = np.abs(da), np.abs(db)
+    sure = (da * db < 0) | (ua <= noise) | (ub <= noise)
+    k = _where(~sure)
+    sure[k] = _gap_may_vanish(ua[k], ub[k], s3[k], h[k], noise[k])
+    if not sure.all():
+        keep = _where(sure)
+        item, a, b, qa, qb, da, db, s2, h, noise = (
+            x[keep] for x in (item, a, b, qa, qb, da, db, s2, h, noise))
     zero_a, zero_b = np.abs(da) <= noise, np.abs(db) <= noise
     cand_i = [item[zero_a], item[zero_b]]
     cand_t = [a[zero_a], b[zero_b]]
@@ -875,7 +1003,7 @@ def _subdivide(ph: _Phase, item: np.ndarray, a: np.ndarray,
     n_pts, nj = ph.n_points, ph.n_out
     p = ph.item_p[item]
     first, inv = _unique_models(np.column_stack([p.astype(float), a, b]))
-    vs = ph.grid(p[first], a[first], b[first], _SUBDIVISIONS, bounds=False)
+    vs = ph.grid(p[first], a[first], b[first], _SUBDIVISIONS)
     jl = item // n_pts
     t = a[:, None] + (b - a)[:, None] * (np.arange(_SUBDIVISIONS + 1) / _SUBDIVISIONS)
     val, der = vs[:, inv, jl].T, vs[:, inv, nj + jl].T
@@ -894,10 +1022,18 @@ def _subdivide(ph: _Phase, item: np.ndarray, a: np.ndarray,
     zi, zj = np.nonzero(~pos & ~neg)
     il = item[li]
     tl = t[li, lj + 1]
+    t_lo, t_hi = t[li, lj], t[li, lj + 2]
+    # up to 20 Newton steps; a start that a step leaves unchanged stays so
+    act = np.arange(li.size)
     for _ in range(20 if li.size else 0):
-        _, s1, s2 = ph.derivs(il, tl, 3)
+        ta = tl[act]
+        _, s1, s2 = ph.derivs(il[act], ta, 3)
         with np.errstate(divide="ignore", invalid="ignore"):
-            tl = np.clip(tl - np.where(s2 != 0, s1 / s2, 0.0), t[li, lj], t[li, lj + 2])
+            tn = np.clip(ta - np.where(s2 != 0, s1 / s2, 0.0), t_lo[act], t_hi[act])
+        tl[act] = tn
+        act = act[tn != ta]
+        if not act.size:
+            break
     return (np.concatenate([il, item[zi]]), np.concatenate([tl, t[zi, zj]])), brackets
 
 
@@ -970,9 +1106,11 @@ def _envelope_cut(amp: np.ndarray, sigma: np.ndarray, top: np.ndarray, bottom: n
     thr = np.where(magnitude, np.minimum(np.maximum(top, -bottom), -np.minimum(floor, bottom)),
                    np.minimum(top, -bottom))
     amps = [np.ascontiguousarray(amp[..., k]) for k in range(amp.shape[2])]
-    sigs = [sigma[:, k, None] for k in range(amp.shape[2])]
+    # each mode's rate for every output (operations on whole arrays run faster than
+    # against a column broadcast along the short rows)
+    sigs = [np.repeat(sigma[:, k, None], thr.shape[1], axis=1) for k in range(amp.shape[2])]
     cut = np.broadcast_to(t_max[:, None], thr.shape)
-    ok = (thr > 0) & np.all(sigma > 0, axis=1)[:, None] & (sum(amps) > thr)
+    ok = (thr > 0) & _across(np.logical_and, sigma > 0)[:, None] & (sum(amps) > thr)
     # ln E(S) is convex and decreasing: Newton's method from S = 0 stays below the root
     s = np.zeros(thr.shape)
     log_thr = np.log(np.where(ok, thr, 1.0))
@@ -1003,16 +1141,15 @@ def _coarse_extremes(ph: _Phase, modes: tuple[np.ndarray, ...], size: int,
     group = model
     for mode in modes:
         group = group * n_comp + mode
-    coef = ph.coef[:, :, :nj]
     for key in np.unique(group):
         sel = _where(group == key)
         p = sel[:1]
         basis = np.concatenate(
-            [ph._basis(p, np.zeros(1), TWO_PI / np.abs(ph.lam[p, mode[p]]), size,
-                       False)[0].T
+            [ph._basis(p, np.zeros(1), TWO_PI / np.abs(ph.lam[p, mode[p]]), size)[0]
              for mode in modes], axis=0)
         vals = np.empty((basis.shape[0], sel.size, nj))
-        np.matmul(basis, np.take(coef, sel, axis=0), out=vals.transpose(1, 0, 2))
+        np.matmul(basis, np.take(ph.coef_t, sel, axis=0)[:, :nj].transpose(0, 2, 1),
+                  out=vals.transpose(1, 0, 2))
         hi, lo = vals.max(axis=0), vals.min(axis=0)
         marg = ph.margin[ph.items_of(sel)]
         top[sel] = hi - marg
@@ -1051,9 +1188,9 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
         for k, a in enumerate(amp_d):
             tk = np.log(a / floor) / sigma[:, k, None]
             tk = np.where(a <= floor, 0.0, np.where(sigma[:, k, None] > 0, tk, np.inf))
-            t_k[:, k] = np.nan_to_num(tk, nan=np.inf).max(axis=1)
+            t_k[:, k] = _across(np.maximum, np.nan_to_num(tk, nan=np.inf))
     t_k = np.minimum(t_k, end[:, None])
-    settle = t_k.max(axis=1)
+    settle = _across(np.maximum, t_k)
     # a mode needs dense samples while its q'' amplitude is at least a tenth of a
     # slower component's (the input's sinusoid or a slower, less damped mode)
     curv = [ph.curvature[:, :, k] for k in range(n_modes + 1)]  # the input's last
@@ -1072,9 +1209,9 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
                 ok = slower[:, None] & (curv[j] > 0)
                 need = np.minimum(need, np.where(ok, np.maximum(np.nan_to_num(t, nan=np.inf),
                                                                 0.0), np.inf))
-            dense[:, k] = np.where(curv[k] > 0, need, 0.0).max(axis=1)
+            dense[:, k] = _across(np.maximum, np.where(curv[k] > 0, need, 0.0))
     dense = np.minimum(dense, t_k)  # (n, K)
-    bounds = np.concatenate([np.zeros((n, 1)), np.sort(dense, axis=1), settle[:, None]],
+    bounds = np.concatenate([np.zeros((n, 1)), _sort_across(dense), settle[:, None]],
                             axis=1)
     # each window is rounded up to whole steps (up to the settling time), so that a
     # short next one may vanish
@@ -1084,7 +1221,7 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
         hi = np.maximum(bounds[:, seg], lo)
         alive = dense > lo[:, None]
         step = TWO_PI / (_SAMPLES_PER_PERIOD * np.maximum(
-            r, np.where(alive, speed, 0.0).max(axis=1)))
+            r, _across(np.maximum, np.where(alive, speed, 0.0))))
         sizes = _nice((hi - lo) / step * (1.0 - 1e-12))
         hi = np.maximum(hi, np.minimum(lo + sizes * step, settle))
         sel = _where(hi > lo)
@@ -1130,16 +1267,16 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
             "after the bump some modes are undamped (decay rate below 1e-12 of their "
             "frequency) and others decay: no exact residual search for such a mix"
         )
-    live_any = np.stack([lv.any(axis=1) for lv in live], axis=1)  # (n, K)
-    slowest = np.argmin(np.where(live_any, sigma, np.inf), axis=1)
+    live_any = np.stack([_across(np.logical_or, lv) for lv in live], axis=1)  # (n, K)
+    slowest = _arg_across(np.where(live_any, sigma, np.inf))
     # the tail starts once every mode but the slowest is below 1e-17
     tail = np.zeros(n)
     with np.errstate(divide="ignore", invalid="ignore"):
         for k, (a, lv) in enumerate(zip(amps, live, strict=True)):
             tk = np.where(lv & (slowest != k)[:, None], np.log(a / floor), 0.0)
-            tail = np.maximum(tail, tk.max(axis=1) / sigma[:, k])
+            tail = np.maximum(tail, _across(np.maximum, tk) / sigma[:, k])
     tail = np.nan_to_num(tail, nan=0.0, posinf=0.0)
-    tail = np.where(any_undamped.any(axis=1), 0.0, tail)
+    tail = np.where(_across(np.logical_or, any_undamped), 0.0, tail)
     # dense sampling while a faster mode's q'' amplitude is a tenth of the slowest's
     sp2 = speed * speed
     sig_s = sigma[pts, slowest]
@@ -1155,7 +1292,8 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
     # early bounds on the extremes, from coarse grids over the first period of the
     # slowest and of the fastest mode; then the envelope's cut
     model = _row_ids(lam)
-    top, bottom = _coarse_extremes(ph, (slowest, np.argmax(speed, axis=1)), 12, model)
+    top, bottom = _coarse_extremes(ph, (slowest, _arg_across(speed, largest=True)), 12,
+                                   model)
     cut = _envelope_cut(amp, sigma, top, bottom, tail, mag_items.reshape(nj, n).T,
                         bar.reshape(nj, n).T)
     known = [_point_candidates(ph, pts, [], start=True)]
@@ -1176,11 +1314,11 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
                              for th in (first, second)])
         ci = np.tile(reach, 2)
         known.append((ci, ct, ph.value(ci, ct)))
-    t_end = np.minimum(tail[:, None], cut).max(axis=1)
-    t_dense = np.minimum(np.minimum(t_sub, cut).max(axis=1), t_end)
+    t_end = _across(np.maximum, np.minimum(tail[:, None], cut))
+    t_dense = np.minimum(_across(np.maximum, np.minimum(t_sub, cut)), t_end)
     # dense samples: a step fixed by the model's fastest mode, so that the points of one
     # model share their grids' exponentials; the window is rounded up to whole steps
-    h_dense = TWO_PI / (_SAMPLES_PER_PERIOD * speed.max(axis=1))
+    h_dense = TWO_PI / (_SAMPLES_PER_PERIOD * _across(np.maximum, speed))
     sizes = _nice(np.ceil(t_dense / h_dense))
     dense = (tail > 0) & (t_dense > 0)
     t_dense = np.where(dense, sizes * h_dense, 0.0)
