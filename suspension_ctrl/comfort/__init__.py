@@ -1,0 +1,45 @@
+"""Whole-body vibration: ISO 2631-1 frequency weightings and comfort metrics.
+
+:mod:`~suspension_ctrl.comfort.weighting`: the weightings Wk, Wd, Wf, Wc, We, Wj
+(ISO 2631-1:1997) and Wb (BS 6841) as analogue responses, python-control transfer
+functions, and applied to sampled records in the frequency domain.
+:mod:`~suspension_ctrl.comfort.metrics`: r.m.s., running r.m.s., MTVV, VDV, crest factor,
+the ratios that call for the additional methods, the multi-axis total and the comfort
+scale of Annex C. NumPy only at import.
+"""
+
+from suspension_ctrl.comfort.metrics import (
+    ComfortMetrics,
+    comfort_label,
+    comfort_metrics,
+    rms,
+    running_rms,
+    total_value,
+    vdv,
+)
+from suspension_ctrl.comfort.weighting import (
+    WEIGHTINGS,
+    Weighting,
+    apply_weighting,
+    get_weighting,
+    min_duration,
+    weighting_response,
+    weighting_tf,
+)
+
+__all__ = [
+    "WEIGHTINGS",
+    "ComfortMetrics",
+    "Weighting",
+    "apply_weighting",
+    "comfort_label",
+    "comfort_metrics",
+    "get_weighting",
+    "min_duration",
+    "rms",
+    "running_rms",
+    "total_value",
+    "vdv",
+    "weighting_response",
+    "weighting_tf",
+]
