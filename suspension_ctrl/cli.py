@@ -73,6 +73,19 @@ position, ``{"position", "height"}``: the wheel centre's position from the bump'
 [m] (negative before it) and the effective road's height [m] there (a disc: its centre's
 height above the undisturbed road minus RADIUS, 0 on the flat road).
 
+``suspension-ctrl weighting --name Wk|Wd|Wf|Wc|We|Wj|Wb --frequency LIST --format json``
+prints one row per frequency, ``{"frequency", "magnitude", "phase"}``: the analogue
+frequency weighting of ISO 2631-1 (BS 6841 for Wb) at that frequency [Hz], its
+magnitude and its phase [degrees, in (-180, 180]] (:mod:`suspension_ctrl.comfort`).
+
+``suspension-ctrl comfort RECORD.csv [RECORD2.csv ...] --channel NAME [--weighting Wk]
+--format json`` prints one row per file, ``{"file", "channel", "weighting", "duration",
+"a_w", "vdv", "mtvv", "crest_factor", "comfort"}``: the record (CSV: ``time`` [s] and the
+channel [m/s^2, or g with ``--unit g`` or a ``[g]`` header]; renamed with ``--columns
+time=t,NAME=col``) weighted in the frequency domain (``--weighting none``: unweighted),
+its duration ``N dt`` [s], r.m.s. [m/s^2], VDV [m/s^1.75], MTVV (1 s running r.m.s.)
+[m/s^2], crest factor and the ISO 2631-1 Annex C comfort label.
+
 ``spectrum`` and ``peaks`` take ``--workers N`` (``N`` local processes) or
 ``--scheduler tcp://HOST:PORT`` (a Dask cluster, with the ``distributed`` extra) and
 print exactly the serial run's rows (:mod:`suspension_ctrl.sweep`). Each of their rows
@@ -105,6 +118,11 @@ from suspension_ctrl.rows import Rows
 PROG = "suspension-ctrl"
 #: Largest number of values in one LIST.
 MAX_POINTS = 100_000
+
+
+#: The frequency weightings ``weighting`` and ``comfort`` offer
+#: (:data:`suspension_ctrl.comfort.weighting.WEIGHTINGS`, not imported here).
+_WEIGHTING_NAMES = ("Wk", "Wd", "Wf", "Wc", "We", "Wj", "Wb")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -347,6 +365,28 @@ def _build_parser() -> _Parser:
     fr.add_argument("--format", default="json", choices=["json", "table", "csv"],
                     help="output format: json (default, every key); table (a row per run "
                     "and axle, then the fit per axle); csv (a row per run and axle)")
+
+    wt = sub.add_parser("weighting", help="ISO 2631-1 / BS 6841 frequency weighting: "
+                        "magnitude and phase")
+    wt.add_argument("--name", required=True, choices=list(_WEIGHTING_NAMES),
+                    help="the weighting: Wk, Wd, Wf, Wc, We, Wj (ISO 2631-1) or Wb (BS 6841)")
+    wt.add_argument("--frequency", required=True,
+                    help="frequencies [Hz]: a,b,c or start:stop:n")
+    wt.add_argument("--format", default="table", choices=["json", "table", "csv"],
+                    help="output format: table, csv or json")
+
+    cf = sub.add_parser("comfort", help="ISO 2631-1 comfort metrics of acceleration records")
+    cf.add_argument("records", nargs="+", metavar="RECORD.csv",
+                    help="records (CSV with a header: time [s] and the channel)")
+    cf.add_argument("--channel", required=True, help="the column to assess")
+    cf.add_argument("--weighting", default="Wk", choices=[*_WEIGHTING_NAMES, "none"],
+                    help="frequency weighting (default Wk); none for unweighted values")
+    cf.add_argument("--unit", default=None, choices=["m/s^2", "g"],
+                    help="acceleration unit (default: the header's, else m/s^2)")
+    cf.add_argument("--columns", default=None,
+                    help="column names, e.g. time=t,NAME=az (NAME the --channel)")
+    cf.add_argument("--format", default="json", choices=["json", "table", "csv"],
+                    help="output format: json (default), table or csv")
 
     lm = sub.add_parser("limit", help="least peak acceleration any damper force can achieve")
     lm.add_argument("--ratio", type=float, required=True,
@@ -679,6 +719,54 @@ def _effective_road_rows(args: argparse.Namespace) -> Rows:
     return Rows({"position": position, "height": np.atleast_1d(height)}, position.size)
 
 
+def _weighting_rows(args: argparse.Namespace) -> Rows:
+    """``weighting``: magnitude and phase [degrees, (-180, 180]] at each frequency [Hz]."""
+    from suspension_ctrl.comfort.weighting import weighting_response
+
+    freq = parse_list("--frequency", args.frequency)
+    _check("--frequency", freq, lambda a: a >= 0, ">= 0 Hz")
+    if freq.size > MAX_POINTS:
+        raise ParameterError(f"`--frequency`: at most {MAX_POINTS} frequencies, got "
+                             f"{freq.size}")
+    h = weighting_response(args.name, freq)
+    phase = np.degrees(np.angle(h))
+    phase = np.where(phase <= -180.0, phase + 360.0, phase)
+    return Rows({"frequency": freq, "magnitude": np.abs(h), "phase": phase}, freq.size)
+
+
+def _comfort_rows(args: argparse.Namespace) -> Rows:
+    """``comfort``: the ISO 2631-1 metrics of one channel of each record."""
+    from suspension_ctrl.comfort.metrics import comfort_metrics
+    from suspension_ctrl.comfort.weighting import apply_weighting
+    from suspension_ctrl.measurements.ride import read_channel_csv
+    from suspension_ctrl.measurements.table import parse_columns
+
+    channel = args.channel.strip()
+    if not channel or channel == "time":
+        raise ParameterError(f"`--channel`: must name a column other than time, got "
+                             f"{args.channel!r}")
+    columns = parse_columns(args.columns, ("time", channel)) if args.columns else None
+    keys = ("file", "channel", "weighting", "duration", "a_w", "vdv", "mtvv",
+            "crest_factor", "comfort")
+    rows: dict[str, list[Any]] = {k: [] for k in keys}
+    for path in args.records:
+        _, values, dt = read_channel_csv(path, channel, columns=columns, unit=args.unit)
+        try:
+            if args.weighting != "none":
+                values = apply_weighting(values, dt, args.weighting)
+            m = comfort_metrics(values, dt)
+        except ParameterError as exc:
+            why = str(exc).removeprefix("`signal`: ")
+            raise ParameterError(f"{os.path.basename(str(path))}: {why}") from None
+        for k, val in zip(keys, (str(path), channel, args.weighting, m.duration, m.a_w,
+                                 m.vdv, m.mtvv, m.crest_factor, m.comfort), strict=True):
+            rows[k].append(val)
+    n = len(args.records)
+    cols = {k: np.array(v, dtype=object if k in ("file", "channel", "weighting", "comfort")
+                        else float) for k, v in rows.items()}
+    return Rows(cols, n)
+
+
 def _status_rows(columns: dict[str, Any], n: int) -> Rows:
     if "message" in columns:
         columns["message"] = np.array([m or None for m in columns["message"]], dtype=object)
@@ -774,6 +862,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
         if args.command == "effective-road":
             text = _effective_road_rows(args).format(args.format)
+        elif args.command == "weighting":
+            text = _weighting_rows(args).format(args.format)
+        elif args.command == "comfort":
+            text = _comfort_rows(args).format(args.format)
         elif args.command in ("spectrum", "peaks"):
             with _executor(args) as executor:
                 if args.command == "spectrum":

@@ -365,6 +365,90 @@ def read_ride_csv(
     return RideRecord(t, chans, pulses, table.name)
 
 
+def read_channel_csv(
+    path: str | Path,
+    channel: str,
+    *,
+    columns: Mapping[str, str] | None = None,
+    unit: str | None = None,
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Read one acceleration channel and its time from a CSV file with a header row.
+
+    The file has a ``time`` column [s] (``time [ms]`` in the header for ms) and any
+    other columns, of which ``channel`` is read; headers and units as in
+    :func:`read_ride_csv`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (only read).
+    channel : str
+        The column to read (any name but ``time``).
+    columns : mapping, optional
+        File column names by record name: ``time`` and ``channel``, e.g.
+        ``{"time": "t", "seat_z": "az"}`` reads ``seat_z`` from the column ``az``.
+    unit : str, optional
+        The channel's unit, ``"m/s^2"`` or ``"g"``. Default: the header's, else m/s^2.
+
+    Returns
+    -------
+    time : numpy.ndarray
+        Sample times [s].
+    values : numpy.ndarray
+        The channel [m/s^2].
+    dt : float
+        The sampling interval [s]: ``(time[-1] - time[0]) / (N - 1)``.
+
+    Raises
+    ------
+    ParameterError
+        As :func:`read_ride_csv`: a missing file or column, an unaccepted or
+        contradicting unit, a cell that is empty, NaN or not a number (line and column),
+        fewer than 2 data rows, time that does not increase or is not uniform to 1 %.
+    """
+    if unit is not None:
+        _acceleration_unit("unit", unit)
+    if not isinstance(channel, str) or not channel.strip() or channel.strip() == "time":
+        raise ParameterError(f"`channel`: must be a column name other than 'time', got "
+                             f"{channel!r}")
+    channel = channel.strip()
+    names = {"time": "time", channel: channel}
+    for key, col in (columns or {}).items():
+        if key not in names:
+            raise ParameterError(f"`columns`: unknown name {key!r}; use time, {channel}")
+        if not isinstance(col, str) or not col.strip():
+            raise ParameterError(f"`columns`: the column for {key!r} must be a non-empty "
+                                 f"name, got {col!r}")
+        names[key] = col.strip()
+    table = read_table(path)
+    found = {}
+    for key, col in names.items():
+        i = table.find(col)
+        if i is None:
+            raise table.missing(col, "time" if key == "time" else f"channel {key}")
+        found[key] = i
+    if found["time"] == found[channel]:
+        raise ParameterError(f"{table.name}: column {names[channel]!r} is read as both time "
+                             f"and the channel; rename one in `columns`")
+    head_t, head = table.unit(found["time"]), table.unit(found[channel])
+    if head_t and head_t not in TIME_UNITS:
+        raise ParameterError(f"{table.name}: unit {head_t!r} of column {names['time']!r} is "
+                             f"not accepted; use {' or '.join(TIME_UNITS)}")
+    if head and head not in ACCELERATION_UNITS:
+        raise ParameterError(f"{table.name}: unit {head!r} of column {names[channel]!r} is not "
+                             "accepted; use m/s^2 (or m/s2) or g")
+    if unit is not None and head and ACCELERATION_UNITS[head] != ACCELERATION_UNITS[unit]:
+        raise ParameterError(f"{table.name}: column {names[channel]!r} is in {head!r} by its "
+                             f"header, but unit={unit!r} was given")
+    data = table.numbers({k: (i, names[k]) for k, i in found.items()})
+    table.require_rows(2, "a record")
+    t = data["time"] * TIME_UNITS[head_t or "s"]
+    table.require_increasing(t)
+    _uniform_step(t, table.name, table.lines)
+    values = data[channel] * ACCELERATION_UNITS[head or unit or "m/s^2"]
+    return t, values, float((t[-1] - t[0]) / (t.size - 1))
+
+
 # --- speed ---------------------------------------------------------------------------
 
 
