@@ -17,6 +17,7 @@ LAYERS = [
     {"analysis"},
     {"hybrid"},
     {"measurements"},
+    {"comfort"},
     {"files"},
     {"data"},
     {"plotting"},

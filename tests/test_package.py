@@ -45,7 +45,8 @@ def test_public_functions_of_the_submodules_document_their_parameters():
 
     missing = []
     for mod in ("suspension_ctrl.hybrid", "suspension_ctrl.analysis.limit",
-                "suspension_ctrl.measurements.rig", "suspension_ctrl.measurements.damper_fit"):
+                "suspension_ctrl.measurements.rig", "suspension_ctrl.measurements.damper_fit",
+                "suspension_ctrl.comfort.weighting", "suspension_ctrl.comfort.metrics"):
         module = importlib.import_module(mod)
         for name, obj in _public(module):
             if not inspect.isfunction(obj):
