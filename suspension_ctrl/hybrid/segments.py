@@ -216,6 +216,8 @@ class Mode:
         ``(lam, vec, vinv, cv, x0, shift_inv, ck)`` for the modal form, or ``None``.
     rotating : bool
         Whether the input generator runs in this mode.
+    rate : float
+        The largest magnitude of the augmented generator's eigenvalues [1/theta].
     """
 
     phase: str
@@ -231,6 +233,7 @@ class Mode:
     row_norm: np.ndarray
     m_norm: float = 1.0
     rotating: bool = True
+    rate: float = 0.0
 
     @property
     def n_ports(self) -> int:
@@ -295,15 +298,11 @@ def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine]
     bounds = [law.bounds(k) for law, k in zip(laws, region, strict=True)]
     lo = np.array([x[0] for x in bounds])
     hi = np.array([x[1] for x in bounds])
-    lam, vec = np.linalg.eig(ak)
-    damped = bool(np.all(lam.real < -1e-12 * np.maximum(np.abs(lam), 1.0)))
-    freqs = np.unique(np.round(np.abs(lam.imag[lam.imag > 1e-12]), 12))
+    lam, vec, cond, vinv, damped, freqs = _eigen(ak)
     modal = None
-    cond = np.linalg.cond(vec)
     if phase.generator != "ramp" and np.isfinite(cond) and cond < _EIG_CONDITION_LIMIT:
         shift = 1j * r * np.eye(n) - ak if phase.rotating else None
-        if shift is None or np.linalg.cond(shift) < _SHIFT_CONDITION_LIMIT:
-            vinv = np.linalg.inv(vec)
+        if shift is None or _shift_condition(shift, r, lam, cond) < _SHIFT_CONDITION_LIMIT:
             x0 = -np.linalg.solve(ak, m[:n, n + 2])
             shift_inv = None if shift is None else np.linalg.inv(shift)
             cfull = rows[:, :n]
@@ -313,9 +312,46 @@ def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine]
     else:
         label = ", ".join(f"{name}: {law.labels[k]}"
                           for name, law, k in zip(plant.ports, laws, acting, strict=True))
+    # the eigenvalues of the augmented generator: those of A_k and the input generator's
+    # (+-i r while the bump turns it, else 0)
+    rate = max(float(np.max(np.abs(lam), initial=0.0)), r if phase.rotating else 0.0)
     return Mode(phase.label, tuple(region), label, lo, hi, m, rows, modal, damped, freqs,
                 np.linalg.norm(rows[:nport], axis=1), max(float(np.linalg.norm(m, 2)), 1.0),
-                phase.rotating)
+                phase.rotating, rate)
+
+
+def _shift_condition(shift: np.ndarray, r: float, lam: np.ndarray, cond: float) -> float:
+    """The condition number of ``shift = i r I - A_k``, or an upper bound of it when that
+    is already small: ``A_k = V diag(lam) V^-1`` gives ``cond(shift) <= cond(V)^2 max|i r
+    - lam| / min|i r - lam|``."""
+    gap = np.abs(1j * r - lam)
+    low = float(gap.min(initial=np.inf))
+    if low > 0:
+        bound = cond * cond * float(gap.max(initial=0.0)) / low
+        if bound < 1e-3 * _SHIFT_CONDITION_LIMIT:
+            return bound
+    return float(np.linalg.cond(shift))
+
+
+#: :func:`_eigen` by the bytes of ``A_k`` (a sweep meets the same few modes at every speed).
+_EIGEN: dict[bytes, tuple] = {}
+
+
+def _eigen(ak: np.ndarray) -> tuple:
+    """``(lam, vec, cond(vec), vec^-1 or None, damped, frequencies)`` of ``ak``."""
+    key = ak.tobytes()
+    hit = _EIGEN.get(key)
+    if hit is not None:
+        return hit
+    lam, vec = np.linalg.eig(ak)
+    damped = bool(np.all(lam.real < -1e-12 * np.maximum(np.abs(lam), 1.0)))
+    freqs = np.unique(np.round(np.abs(lam.imag[lam.imag > 1e-12]), 12))
+    cond = np.linalg.cond(vec)
+    vinv = np.linalg.inv(vec) if np.isfinite(cond) and cond < _EIG_CONDITION_LIMIT else None
+    if len(_EIGEN) > 4096:
+        _EIGEN.clear()
+    _EIGEN[key] = out = (lam, vec, cond, vinv, damped, freqs)
+    return out
 
 
 class ModalSegment:
@@ -593,8 +629,8 @@ def _expm_tables(mode: Mode, terms: int) -> tuple:
     if hit is not None and hit[0] is mode:
         return hit[1]
     m = mode.m
-    norm = float(np.linalg.norm(m, 2))
-    fastest = max(float(np.max(np.abs(np.linalg.eigvals(m)))), 1e-3)
+    norm = mode.m_norm if mode.m_norm > 1.0 else float(np.linalg.norm(m, 2))
+    fastest = max(mode.rate, 1e-3)
     h = min(2.0 * np.pi / fastest / 12.0, 0.5 / max(norm, 1e-12))
     fastest = 2.0 * np.pi / (12.0 * h)  # the searches' grids use h
     mpow = [np.eye(m.shape[0])]
