@@ -440,7 +440,8 @@ def bump_peaks_sweep(model: object, dampers: Damper | dict[str, Damper], bump: o
         Speeds [m/s], each > 0 (1-D).
     outputs : sequence of str, optional
         Outputs (default: the model's, and with unilateral contact each tyre's
-        ``<tyre>_contact_force``).
+        ``<tyre>_contact_force``). Only these are searched for their peaks, so fewer
+        outputs cost less.
     contact : {"bilateral", "unilateral"}
         Tyre contact, as in :func:`bump_response`.
     gravity : float
