@@ -1,0 +1,128 @@
+"""ISO 8608 road classes and the exact random-road r.m.s. against independent answers.
+
+References: the classes' published roughness (ISO 8608: 16e-6 m^3 for A up to 262144e-6
+for H); the quarter car's closed form ``sigma^2(body acc.) = q (cs^2 kt + ks^2 (ms +
+mu)) / (2 cs ms^2)`` on a white road velocity of intensity q; frequency-domain
+integration of each output's spectrum with ``scipy.integrate.quad``.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from suspension_ctrl.analysis.random_response import white_road_rms
+from suspension_ctrl.errors import ParameterError
+from suspension_ctrl.models.quarter_car import QuarterCar
+from suspension_ctrl.models.sdof import SDOF
+from suspension_ctrl.roads.random import (
+    class_bounds,
+    class_roughness,
+    displacement_psd,
+    road_class,
+    velocity_intensity,
+)
+
+MS, MU, KS, CS, KT = 250.0, 35.0, 16000.0, 1000.0, 160000.0
+PUBLISHED = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6,
+             "F": 16384e-6, "G": 65536e-6, "H": 262144e-6}
+
+
+def test_classes_are_the_published_roughness():
+    for name, gd in PUBLISHED.items():
+        assert class_roughness(name) == pytest.approx(gd, rel=1e-15)
+        assert class_roughness(name.lower()) == pytest.approx(gd, rel=1e-15)
+        lo, hi = class_bounds(name)
+        assert hi == pytest.approx(2 * gd, rel=1e-15)
+        assert lo == (0.0 if name == "A" else pytest.approx(gd / 2, rel=1e-15))
+        assert road_class(gd) == name
+        assert road_class(1.9 * gd) == name
+    assert road_class(2.1 * PUBLISHED["C"]) == "D"
+    assert road_class(1e-9) == "A"
+
+
+def test_psd_law_and_intensity():
+    gd = PUBLISHED["C"]
+    assert displacement_psd(0.1, gd) == pytest.approx(gd, rel=1e-15)
+    assert displacement_psd(1.0, gd) == pytest.approx(gd / 100, rel=1e-14)
+    assert displacement_psd(1.0, gd, waviness=3.0) == pytest.approx(gd / 1000, rel=1e-14)
+    # one-sided velocity PSD (2 pi n V)^2 Gd(n) / V at temporal frequency f = n V: flat,
+    # and equal to twice the intensity
+    speed = 20.0
+    n = np.array([0.05, 0.3, 2.0])
+    psd_velocity = (2 * np.pi * n * speed) ** 2 * displacement_psd(n, gd) / speed
+    np.testing.assert_allclose(psd_velocity, 2 * velocity_intensity(gd, speed), rtol=1e-13)
+
+
+def test_quarter_car_body_acceleration_closed_form():
+    for speed, name in ((10.0, "B"), (25.0, "D")):
+        gd = PUBLISHED[name]
+        q = 2 * math.pi**2 * gd * 0.1**2 * speed
+        want = math.sqrt(q * (CS**2 * KT + KS**2 * (MS + MU)) / (2 * CS * MS**2))
+        got = white_road_rms(QuarterCar(MS, MU, KS, CS, KT), speed, gd)
+        assert got.rms["body_acceleration"] == pytest.approx(want, rel=1e-12)
+
+
+def _spectral_rms(model, j, q):
+    """sqrt((q / pi) int_0^inf |H_rate(i w)|^2 dw), H_rate the response to the road's rate."""
+    a, b, c, d = model.road_matrices()
+    disp = [i for i, ri in enumerate(model.inputs) if ri.signal == "displacement"]
+    rate = [i for i, ri in enumerate(model.inputs) if ri.signal == "velocity"]
+    n = a.shape[0]
+
+    def h2(w):
+        s = 1j * w
+        u = np.zeros(b.shape[1], complex)
+        u[disp] = 1.0 / s  # the height of a unit-rate road
+        u[rate] = 1.0
+        x = np.linalg.solve(s * np.eye(n) - a, b @ u)
+        return abs(c[j] @ x + d[j] @ u) ** 2
+
+    edges = np.concatenate([[0.0], np.geomspace(1e-3, 1e7, 101)])
+    total = sum(quad(h2, lo, hi, epsabs=0, epsrel=1e-13, limit=200)[0]
+                for lo, hi in zip(edges[:-1], edges[1:], strict=True))
+    top = edges[-1]
+    total += top * h2(top)  # the tail: |H|^2 falls at least as w^-2 that far up
+    return math.sqrt(q / math.pi * total)
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+@pytest.mark.parametrize("ct", [0.0, 300.0])
+def test_every_finite_output_against_frequency_integration(ct):
+    car = QuarterCar(MS, MU, KS, CS, KT, tyre_damping=ct)
+    model = car.model()
+    gd, speed = PUBLISHED["C"], 15.0
+    res = white_road_rms(car, speed, gd)
+    q = velocity_intensity(gd, speed)
+    assert res.rms, "no output had a finite variance"
+    for name, value in res.rms.items():
+        want = _spectral_rms(model, model.output_index(name), q)
+        assert value == pytest.approx(want, rel=1e-8), name
+    # the body's height follows the road's: infinite variance, with the reason
+    assert "body_displacement" in res.infinite and "static gain" in res.infinite[
+        "body_displacement"]
+    if ct > 0:  # the tyre damper passes the road's white rate straight to the wheel
+        assert "wheel_acceleration" in res.infinite
+        assert "feedthrough" in res.infinite["wheel_acceleration"]
+
+
+def test_sdof_absolute_acceleration_is_refused_with_the_reason():
+    sdof = SDOF.from_physical(300.0, 20000.0, 1500.0)
+    res = white_road_rms(sdof, 10.0, PUBLISHED["B"])
+    model = sdof.model()
+    acc = [o for o in model.outputs if "acceleration" in o]
+    assert acc and all(o in res.infinite for o in acc)
+    assert all("feedthrough" in res.infinite[o] for o in acc)
+
+
+def test_bad_input():
+    car = QuarterCar(MS, MU, KS, CS, KT)
+    with pytest.raises(ParameterError, match="speed"):
+        white_road_rms(car, 0.0, 1e-4)
+    with pytest.raises(ParameterError, match="roughness"):
+        white_road_rms(car, 10.0, -1e-4)
+    with pytest.raises(ParameterError, match="class"):
+        class_roughness("J")
+    with pytest.raises(ParameterError, match="above class H"):
+        road_class(1.0)
