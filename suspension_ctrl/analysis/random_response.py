@@ -13,7 +13,10 @@ covariance solves the Lyapunov equation
 and each output ``C x~ + (C G0 + D_d) y + D_v y'`` has the variance ``C P C^T`` when its
 static gain ``C G0 + D_d`` from the road's height and its feedthrough ``D_v`` of the road's
 rate vanish; otherwise its variance is infinite (the road's height itself has none
-bounded, a white rate has none at all) and it is refused with the reason.
+bounded, a white rate has none at all) and it is refused with the reason. A later wheel
+on the same track sees the same road delayed by ``wheel_positions[i] / V``; the delay
+enters the covariance exactly through Sylvester equations (:func:`road_covariance`),
+not through a Padé approximant.
 """
 
 from __future__ import annotations
@@ -23,7 +26,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from suspension_ctrl import validation as v
-from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.models.contract import as_model
 from suspension_ctrl.roads.random import velocity_intensity
 
@@ -52,13 +54,16 @@ class RoadRMS:
 
 
 def white_road_rms(model: object, speed: float, roughness: float) -> RoadRMS:
-    """Exact r.m.s. of every output of a one-wheel linear model on a ``w = 2`` road.
+    """Exact r.m.s. of every output of a linear model on a ``w = 2`` road.
+
+    Every wheel runs on the first one's track, ``wheel_positions[i] / speed`` later; the
+    delay enters exactly (see :func:`road_covariance`).
 
     Parameters
     ----------
     model : Model or a vehicle with ``.model()``
-        Linear, stable, with one wheel (an SDOF, a quarter car, a one-wheel
-        python-control model); its dampers at their linear coefficients.
+        Linear and stable (an SDOF, a quarter car, a half car, a python-control model);
+        its dampers at their linear coefficients.
     speed : float
         [m/s], > 0.
     roughness : float
@@ -71,42 +76,84 @@ def white_road_rms(model: object, speed: float, roughness: float) -> RoadRMS:
     Raises
     ------
     ParameterError
-        For a non-positive speed or roughness, an unstable model, or a model with more
-        than one wheel.
+        For a non-positive speed or roughness, or an unstable model.
     """
-    from scipy.linalg import solve_continuous_lyapunov
-
     mdl = as_model(model)
     q = velocity_intensity(roughness, speed)
     speed = v.positive_scalar("speed", speed)
-    if mdl.n_wheels != 1:
-        raise ParameterError(
-            f"`model`: {mdl.name!r} has {mdl.n_wheels} wheels; the exact random-road r.m.s. "
-            "here takes one wheel (each later wheel sees the first one's road delayed)")
     mdl.check_stable()
-    a, b, c, d = mdl.road_matrices()
-    disp = [i for i, ri in enumerate(mdl.inputs) if ri.signal == "displacement"]
-    rate = [i for i, ri in enumerate(mdl.inputs) if ri.signal == "velocity"]
-    n = a.shape[0]
-    bd = b[:, disp].sum(axis=1) if disp else np.zeros(n)
-    dd = d[:, disp].sum(axis=1) if disp else np.zeros(c.shape[0])
-    bv = b[:, rate].sum(axis=1) if rate else np.zeros(n)
-    dv = d[:, rate].sum(axis=1) if rate else np.zeros(c.shape[0])
-    g0 = -np.linalg.solve(a, bd)
-    drive = bv - g0
-    p = solve_continuous_lyapunov(a, -q * np.outer(drive, drive))
-    p = 0.5 * (p + p.T)
-    gain = c @ g0 + dd
+    a, c, drives, gains, feed = road_drive(mdl)
+    p = road_covariance(a, drives, mdl.delays(speed), q)
     rms, infinite = {}, {}
     for j, name in enumerate(mdl.outputs):
-        scale = np.abs(c[j]) @ np.abs(g0) + abs(dd[j])
-        if abs(gain[j]) > 1e-9 * max(scale, 1e-300):
-            infinite[name] = (f"a static gain of {gain[j]:.6g} from the road's height: the "
-                              "road's height has no bounded variance")
-            continue
-        if abs(dv[j]) > 1e-12 * (np.abs(c[j]).sum() + abs(dv[j])):
-            infinite[name] = ("a direct feedthrough of the road's rate, which is white: "
-                              "infinite variance")
+        why = infinite_variance(c[j], gains[:, j], feed[:, j])
+        if why:
+            infinite[name] = why
             continue
         rms[name] = float(np.sqrt(max(c[j] @ p @ c[j], 0.0)))
     return RoadRMS(speed, float(roughness), rms, infinite)
+
+
+def road_drive(mdl) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], np.ndarray,
+                             np.ndarray]:
+    """``(A, C, drives, gains, feed)`` of a model about its static response to the road.
+
+    ``drives[i]`` is ``b_i = B_v,i + A^-1 B_d,i``, how the road's rate under wheel ``i``
+    drives ``x~ = x - sum G0_i y_i``; ``gains[i]`` the outputs' static gains ``C G0_i +
+    D_d,i`` from that wheel's road height and ``feed[i]`` their feedthrough ``D_v,i`` of
+    its rate (both ``(wheels, outputs)``).
+    """
+    a, b, c, d = mdl.road_matrices()
+    n, nw = a.shape[0], mdl.n_wheels
+    drives, gains, feed = [], np.zeros((nw, c.shape[0])), np.zeros((nw, c.shape[0]))
+    for i in range(nw):
+        disp = [k for k, ri in enumerate(mdl.inputs)
+                if ri.wheel == i and ri.signal == "displacement"]
+        rate = [k for k, ri in enumerate(mdl.inputs)
+                if ri.wheel == i and ri.signal == "velocity"]
+        bd = b[:, disp].sum(axis=1) if disp else np.zeros(n)
+        g0 = -np.linalg.solve(a, bd)
+        bv = b[:, rate].sum(axis=1) if rate else np.zeros(n)
+        drives.append(bv - g0)
+        gains[i] = c @ g0 + (d[:, disp].sum(axis=1) if disp else 0.0)
+        feed[i] = d[:, rate].sum(axis=1) if rate else 0.0
+    return a, c, drives, gains, feed
+
+
+def infinite_variance(c_row: np.ndarray, gains: np.ndarray, feed: np.ndarray) -> str:
+    """Why an output (its state row, its static gains and feedthroughs per wheel) has no
+    finite variance on a white-rate road; ``""`` when it has one."""
+    scale = float(np.abs(c_row).sum())
+    for i, (g, f) in enumerate(zip(gains, feed, strict=True)):
+        if abs(g) > 1e-9 * max(scale + abs(g), 1e-300):
+            return (f"a static gain of {g:.6g} from the road's height under wheel {i}: the "
+                    "road's height has no bounded variance")
+        if abs(f) > 1e-12 * (scale + abs(f)):
+            return (f"a direct feedthrough of the road's rate under wheel {i}, which is "
+                    "white: infinite variance")
+    return ""
+
+
+def road_covariance(a: np.ndarray, drives: list[np.ndarray], delays: np.ndarray,
+                    q: float) -> np.ndarray:
+    """Stationary covariance of ``x' = A x + sum_i b_i w(t - tau_i)``, ``w`` white of
+    intensity ``q``.
+
+    ``P = q sum_ij K_ij`` with ``X_ij`` solving ``A X + X A^T + b_i b_j^T = 0`` and
+    ``K_ij = X_ij exp(A^T d)`` for ``d = tau_i - tau_j >= 0``, ``exp(A |d|) X_ij``
+    otherwise: the delays enter exactly, through these Sylvester equations.
+    """
+    from scipy.linalg import expm, solve_continuous_lyapunov
+
+    p = np.zeros_like(a)
+    for i, bi in enumerate(drives):
+        for j, bj in enumerate(drives):
+            x = solve_continuous_lyapunov(a, -np.outer(bi, bj))
+            dt = float(delays[i] - delays[j])
+            if dt > 0:
+                x = x @ expm(a.T * dt)
+            elif dt < 0:
+                x = expm(-a * dt) @ x
+            p += x
+    p = q * p
+    return 0.5 * (p + p.T)
