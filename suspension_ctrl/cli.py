@@ -67,6 +67,14 @@ over the bump (:mod:`suspension_ctrl.roads.envelope`, sampled within 1e-6 of the
 height), solved by the same exact engines; times stay measured from the wheel centre
 reaching the bump's start. ``--tyre point`` (the default) is point contact.
 
+``suspension-ctrl random-road --model MODEL.json --class A..H | --roughness GD_N0
+[--waviness 2] --speed LIST --format json`` prints one row per speed, ``{"speed",
+"class", "roughness" (m^3), "waviness", "rms_<output>" ..., "weighted_rms_body_acceleration"}``:
+each r.m.s. the exact standard deviation of the output's dynamic part on the ISO 8608
+road (Lyapunov and Sylvester equations, :mod:`suspension_ctrl.analysis.random_response`),
+the last weighted by Wk; an output of infinite variance has no key and its reason goes
+to stderr.
+
 ``suspension-ctrl effective-road --bump versed-sine:LENGTH:HEIGHT|trapezoid:LENGTH:HEIGHT[:TOP]
 --tyre disc:RADIUS|patch:LENGTH|point --position LIST --format json`` prints one row per
 position, ``{"position", "height"}``: the wheel centre's position from the bump's start
@@ -309,6 +317,20 @@ def _build_parser() -> _Parser:
     pk.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table, csv or json")
     _parallel_options(pk)
+
+    rr = sub.add_parser("random-road", help="exact r.m.s. responses of a linear model on an "
+                        "ISO 8608 random road")
+    rr.add_argument("--model", required=True, metavar="MODEL.json",
+                    help="the vehicle (linear dampers); every wheel on the first one's track")
+    road = rr.add_mutually_exclusive_group(required=True)
+    road.add_argument("--class", dest="road_class", metavar="A..H",
+                      help="ISO 8608 class (its geometric mean Gd(n0))")
+    road.add_argument("--roughness", metavar="GD_N0",
+                      help="Gd(n0) [m^3] at n0 = 0.1 cycle/m")
+    rr.add_argument("--waviness", default="2", help="w of Gd(n) = Gd(n0) (n/n0)^-w (2)")
+    rr.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
+    rr.add_argument("--format", default="json", choices=["json", "table", "csv"],
+                    help="output format: json (default), table or csv")
 
     er = sub.add_parser("effective-road", help="the road the wheel centre of a finite tyre "
                         "follows over a bump")
@@ -703,6 +725,62 @@ def _tyre_road(text: str | None, bump: object,
     return eff.profile, eff.offset
 
 
+def _random_road_rows(args: argparse.Namespace) -> Rows:
+    """``random-road``: each output's exact r.m.s. at each speed on an ISO 8608 road; the
+    outputs of infinite variance are named on stderr with the reason."""
+    from suspension_ctrl.analysis.random_response import white_road_rms
+    from suspension_ctrl.comfort.random_road import weighted_road_rms
+    from suspension_ctrl.files import load_model
+    from suspension_ctrl.roads.random import class_roughness, road_class
+
+    speeds = parse_list("--speed", args.speed)
+    _check("--speed", speeds, lambda a: a > 0, "> 0 m/s")
+    if speeds.size > MAX_POINTS:
+        raise ParameterError(f"`--speed`: at most {MAX_POINTS} speeds, got {speeds.size}")
+    if args.road_class is not None:
+        gd = class_roughness(args.road_class)
+        name = args.road_class.strip().upper()
+    else:
+        gd = _positive_number("--roughness", args.roughness, "m^3")
+        name = road_class(gd)
+    waviness = _positive_number("--waviness", args.waviness, "")
+    if waviness != 2.0:
+        raise ParameterError(f"`--waviness`: {waviness:g}: only 2 is solved here (the road's "
+                             "rate is then white and the r.m.s. exact)")
+    loaded = load_model(args.model)
+    if not loaded.linear:
+        raise ParameterError(f"`--model`: {args.model} has a nonlinear damper; random-road "
+                             "solves linear models")
+    model = loaded.model
+    results = [white_road_rms(model, float(x), gd) for x in speeds]
+    columns: dict[str, object] = {"speed": speeds, "class": name, "roughness": gd,
+                                  "waviness": waviness}
+    for out in model.outputs:
+        if out in results[0].rms:
+            columns[f"rms_{out}"] = np.array([r.rms[out] for r in results])
+    for out, why in results[0].infinite.items():
+        print(f"{PROG}: rms_{out} left out: {why}", file=sys.stderr)
+    if "body_acceleration" in results[0].rms:
+        columns["weighted_rms_body_acceleration"] = np.array(
+            [weighted_road_rms(model, float(x), gd) for x in speeds])
+    else:
+        print(f"{PROG}: weighted_rms_body_acceleration left out: the model has no "
+              "body_acceleration of finite variance", file=sys.stderr)
+    return Rows(columns, speeds.size)
+
+
+def _positive_number(option: str, text: str, unit: str) -> float:
+    """``text`` as a finite number > 0, or a ParameterError naming ``option``."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise ParameterError(f"`{option}`: not a number: {text!r}") from None
+    if not (np.isfinite(value) and value > 0):
+        raise ParameterError(f"`{option}`: must be > 0{' ' + unit if unit else ''}, got "
+                             f"{text}")
+    return value
+
+
 def _effective_road_rows(args: argparse.Namespace) -> Rows:
     """``effective-road``: the effective road's height at each wheel-centre position."""
     from suspension_ctrl.roads.envelope import effective_height, parse_tyre
@@ -864,6 +942,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             text = _effective_road_rows(args).format(args.format)
         elif args.command == "weighting":
             text = _weighting_rows(args).format(args.format)
+        elif args.command == "random-road":
+            text = _random_road_rows(args).format(args.format)
         elif args.command == "comfort":
             text = _comfort_rows(args).format(args.format)
         elif args.command in ("spectrum", "peaks"):

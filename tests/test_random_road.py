@@ -168,3 +168,33 @@ def test_half_car_with_the_wheelbase_delay_against_frequency_integration():
         want = _delayed_spectral_rms(model, model.output_index(name), q, delays)
         assert res.rms[name] == pytest.approx(want, rel=1e-7), name
     assert not res.infinite  # every output of the half car has a finite variance
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+def test_weighted_body_acceleration_against_frequency_integration():
+    from suspension_ctrl.comfort.random_road import weighted_road_rms
+    from suspension_ctrl.comfort.weighting import weighting_response
+
+    car = QuarterCar(MS, MU, KS, CS, KT)
+    model = car.model()
+    gd, speed = PUBLISHED["C"], 20.0
+    q = velocity_intensity(gd, speed)
+    a, b, c, d = model.road_matrices()
+    j = model.output_index("body_acceleration")
+
+    def h2(w):
+        s = 1j * w
+        x = np.linalg.solve(s * np.eye(a.shape[0]) - a, b[:, 0] / s)
+        wk = weighting_response("Wk", w / (2 * np.pi))
+        return abs((c[j] @ x + d[j, 0] / s) * wk) ** 2
+
+    edges = np.concatenate([[0.0], np.geomspace(1e-3, 1e6, 121)])
+    total = sum(quad(h2, lo, hi, epsabs=0, epsrel=1e-12, limit=200)[0]
+                for lo, hi in zip(edges[:-1], edges[1:], strict=True))
+    want = math.sqrt(q / math.pi * total)
+    got = weighted_road_rms(car, speed, gd)
+    assert got == pytest.approx(want, rel=1e-8)
+    # the weighting lowers it (Wk passes little above 16 Hz and below 1 Hz)
+    assert got < white_road_rms(car, speed, gd).rms["body_acceleration"]
+    with pytest.raises(ParameterError, match="no finite variance"):
+        weighted_road_rms(car, speed, gd, output="body_displacement")
