@@ -198,3 +198,32 @@ def test_weighted_body_acceleration_against_frequency_integration():
     assert got < white_road_rms(car, speed, gd).rms["body_acceleration"]
     with pytest.raises(ParameterError, match="no finite variance"):
         weighted_road_rms(car, speed, gd, output="body_displacement")
+
+
+def test_any_waviness_by_quadrature():
+    from suspension_ctrl.analysis.random_response import road_rms
+
+    car = QuarterCar(MS, MU, KS, CS, KT)
+    gd, speed = PUBLISHED["C"], 20.0
+    # next to w = 2 the quadrature meets the Lyapunov answer
+    near = road_rms(car, speed, gd, waviness=2.0 + 1e-12)
+    exact = white_road_rms(car, speed, gd)
+    for name, value in exact.rms.items():
+        assert near.rms[name] == pytest.approx(value, rel=1e-9), name
+    # w = 3 against the test's own integral of |H|^2 Gd(f/V)/V over f, travel only
+    model = car.model()
+    a, b, c, d = model.road_matrices()
+    j = model.output_index("suspension_travel")
+
+    def g(f):
+        s = 2j * np.pi * f
+        h = c[j] @ np.linalg.solve(s * np.eye(a.shape[0]) - a, b[:, 0]) + d[j, 0]
+        return abs(h) ** 2 * gd * (f / (0.1 * speed)) ** -3.0 / speed
+
+    edges = np.concatenate([[0.0], np.geomspace(1e-6, 1e4, 101)])
+    want = math.sqrt(sum(quad(g, lo, hi, epsabs=0, epsrel=1e-12, limit=200)[0]
+                         for lo, hi in zip(edges[:-1], edges[1:], strict=True)))
+    got = road_rms(car, speed, gd, waviness=3.0)
+    assert got.rms["suspension_travel"] == pytest.approx(want, rel=1e-8)
+    # the body's height follows the road's: infinite for every w
+    assert "body_displacement" in got.infinite

@@ -21,11 +21,13 @@ not through a Padé approximant.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from suspension_ctrl import validation as v
+from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.models.contract import as_model
 from suspension_ctrl.roads.random import velocity_intensity
 
@@ -157,3 +159,96 @@ def road_covariance(a: np.ndarray, drives: list[np.ndarray], delays: np.ndarray,
             p += x
     p = q * p
     return 0.5 * (p + p.T)
+
+
+def road_rms(model: object, speed: float, roughness: float, waviness: float = 2.0, *,
+             rtol: float = 1e-10) -> RoadRMS:
+    """R.m.s. of every output of a linear model on an ISO 8608 road of any waviness.
+
+    ``w = 2`` is :func:`white_road_rms` (exact). Otherwise each output's variance is the
+    integral of ``|H(2 pi f)|^2 Gd(f / V) / V`` over temporal frequency ``f`` [Hz],
+    ``H`` its response to the road's height with every wheel's delay, by adaptive
+    quadrature (``scipy.integrate.quad_vec``, relative tolerance ``rtol``) in
+    ``log f``. An output whose integrand does not decay fast enough at either end (the
+    road's ``n^-w`` outgrowing the response at low frequency, or a feedthrough at high
+    frequency) has infinite variance and is listed with the reason. Near ``w = 2`` the
+    quadrature takes a fraction of a second; far from it (``w`` above about 4, where the
+    integrand spans many decades) it can take tens of seconds.
+
+    Parameters
+    ----------
+    model : Model or a vehicle with ``.model()``
+        Linear and stable.
+    speed : float
+        [m/s], > 0.
+    roughness : float
+        ``Gd(n0)`` [m^3], > 0.
+    waviness : float
+        ``w`` [-], > 0.
+    rtol : float
+        Relative tolerance of the quadrature.
+
+    Returns
+    -------
+    RoadRMS
+    """
+    from scipy.integrate import quad_vec
+
+    from suspension_ctrl.roads.random import N0
+
+    w = v.positive_scalar("waviness", waviness)
+    if w == 2.0:
+        return white_road_rms(model, speed, roughness)
+    mdl = as_model(model)
+    gd = v.positive_scalar("roughness", roughness)
+    speed = v.positive_scalar("speed", speed)
+    mdl.check_stable()
+    a, b, c, d = mdl.road_matrices()
+    delays = mdl.delays(speed)
+    n = a.shape[0]
+    eye = np.eye(n)
+
+    def response(f: float) -> np.ndarray:
+        s = 1j * TWO_PI * f
+        u = np.array([np.exp(-s * delays[ri.wheel]) * (1.0 if ri.signal == "displacement"
+                                                       else s) for ri in mdl.inputs])
+        return c @ np.linalg.solve(s * eye - a, b @ u) + d @ u
+
+    def slope(f1: float, f2: float) -> np.ndarray:
+        h1, h2 = np.abs(response(f1)), np.abs(response(f2))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.log(h2 / h1) / np.log(f2 / f1)
+
+    low = slope(1e-7, 1e-6)  # |H| ~ f^k near 0, |H|^2 S ~ f^(2k - w)
+    high = slope(1e7, 1e8)
+    rms, infinite = {}, {}
+    finite = []
+    for j, name in enumerate(mdl.outputs):
+        if not (2 * low[j] - w > -1 + 1e-3):
+            k = round(float(low[j]), 3)
+            infinite[name] = (f"its response to the road's height falls as f^{k:g} at low "
+                              f"frequency, too slowly for a road PSD falling as n^-{w:g}")
+        elif not (2 * high[j] - w < -1 - 1e-3):
+            k = round(float(high[j]), 3)
+            infinite[name] = (f"its response to the road's height goes as f^{k:g} at high "
+                              f"frequency, too fast for a road PSD falling as n^-{w:g}")
+        else:
+            finite.append(j)
+    if finite:
+        rows = np.array(finite)
+
+        def integrand(logf: float) -> np.ndarray:
+            f = math.exp(logf)
+            psd = gd * (f / (N0 * speed)) ** (-w) / speed
+            return np.abs(response(f)[rows]) ** 2 * psd * f
+
+        lo_f, hi_f = 1e-8, 1e8
+        var, _ = quad_vec(integrand, math.log(lo_f), math.log(hi_f), epsrel=rtol,
+                          epsabs=0.0, limit=20000)
+        # the ends beyond, where the integrand is a power of f: f^p0 below, f^p1 above
+        p0, p1 = 2 * low[rows] - w, 2 * high[rows] - w
+        var = var + integrand(math.log(lo_f)) / (p0 + 1) + integrand(math.log(hi_f)) / (
+            -p1 - 1)
+        for k, j in enumerate(finite):
+            rms[mdl.outputs[j]] = float(math.sqrt(max(var[k], 0.0)))
+    return RoadRMS(speed, gd, rms, infinite)
