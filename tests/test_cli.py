@@ -9,19 +9,13 @@ import sys
 import numpy as np
 import pytest
 
-from suspension_ctrl.cli import main
 from tests import reference
+from tests.cli_helpers import run
 
 CONTRACT_KEYS = {
     "model", "damper", "ratio", "zeta", "alpha",
     "peak_acceleration", "peak_displacement", "peak_relative_displacement",
 }
-
-
-def run(capsys, *args):
-    code = main(list(args))
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_spectrum_json_contract_and_values(capsys):

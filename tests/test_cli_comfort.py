@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from suspension_ctrl.cli import main
+from tests.cli_helpers import run
 from tests.test_weighting import standard
 
 G = 9.80665
@@ -21,12 +21,6 @@ COMFORT_KEYS = ["file", "channel", "weighting", "duration", "a_w", "vdv", "mtvv"
                 "crest_factor", "comfort"]
 #: amplitude [m/s^2], frequency [Hz] (on the grid of a 10 s record), phase
 COMPS = [(0.8, 1.0, 0.2), (0.5, 4.0, 1.0), (0.3, 12.5, -0.5)]
-
-
-def run(capsys, *args):
-    code = main([str(a) for a in args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def record(tmp_path, name="seat.csv", *, header="time [s],seat_z [m/s^2],other",

@@ -10,19 +10,13 @@ import json
 
 import pytest
 
-from suspension_ctrl.cli import main
 from tests import unilateral_reference as ref
+from tests.cli_helpers import run
 
 QC = {"type": "quarter-car", "sprung_mass": 250.0, "unsprung_mass": 35.0,
       "suspension_stiffness": 16000.0, "suspension_damping": 1000.0,
       "tyre_stiffness": 160000.0}
 CONTACT_KEYS = {"lift_off", "lift_offs", "airborne_time", "min_contact_force"}
-
-
-def run(capsys, *args):
-    code = main([str(a) for a in args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 @pytest.fixture

@@ -17,28 +17,16 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl.cli import main
 from suspension_ctrl.engine.response import peaks_sweep
 from suspension_ctrl.files import load_model
 from suspension_ctrl.roads.envelope import effective_height, effective_road
 from suspension_ctrl.roads.profiles import TrapezoidBump
+from tests.cli_helpers import run, write
 
 QC = {"type": "quarter-car", "sprung_mass": 300.0, "unsprung_mass": 35.0,
       "suspension_stiffness": 2.0e4, "suspension_damping": 1500.0, "tyre_stiffness": 2.0e5}
 QC_KEYS = ("body_acceleration", "wheel_acceleration", "suspension_travel", "tyre_force",
            "body_displacement")
-
-
-def run(capsys, *args):
-    code = main([str(a) for a in args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def write(tmp_path, obj, name="model.json"):
-    path = tmp_path / name
-    path.write_text(json.dumps(obj))
-    return path
 
 
 def test_rows_keys_and_values_by_hand(capsys):

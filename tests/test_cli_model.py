@@ -17,8 +17,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from suspension_ctrl.cli import main
 from tests import reference
+from tests.cli_helpers import run, write
 
 SDOF_KEYS = ("acceleration", "displacement", "relative_displacement", "relative_velocity")
 QC_KEYS = ("body_acceleration", "wheel_acceleration", "suspension_travel", "tyre_force",
@@ -28,18 +28,6 @@ HC_KEYS = ("body_acceleration", "pitch_acceleration", "front_body_acceleration",
            "front_travel", "rear_travel", "front_tyre_force", "rear_tyre_force")
 QC = {"type": "quarter-car", "sprung_mass": 300.0, "unsprung_mass": 35.0,
       "suspension_stiffness": 2.0e4, "suspension_damping": 1500.0, "tyre_stiffness": 2.0e5}
-
-
-def run(capsys, *args):
-    code = main([str(a) for a in args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def write(tmp_path, obj, name="model.json"):
-    path = tmp_path / name
-    path.write_text(obj if isinstance(obj, str) else json.dumps(obj))
-    return path
 
 
 def peaks(capsys, path, bump, speeds):

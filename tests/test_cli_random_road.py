@@ -5,23 +5,11 @@ import math
 
 import pytest
 
-from suspension_ctrl.cli import main
+from tests.cli_helpers import run, write
 
 MS, MU, KS, CS, KT = 300.0, 35.0, 2.0e4, 1500.0, 2.0e5
 QC = {"type": "quarter-car", "sprung_mass": MS, "unsprung_mass": MU,
       "suspension_stiffness": KS, "suspension_damping": CS, "tyre_stiffness": KT}
-
-
-def run(capsys, *args):
-    code = main([str(a) for a in args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def write(tmp_path, obj, name="model.json"):
-    path = tmp_path / name
-    path.write_text(json.dumps(obj))
-    return path
 
 
 def test_rows_keys_and_the_closed_form(tmp_path, capsys):

@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from suspension_ctrl.cli import main
 from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.hybrid.dampers import LinearDamper
 from suspension_ctrl.hybrid.study import bump_peaks_sweep, bump_response
@@ -25,6 +24,7 @@ from suspension_ctrl.models.half_car import HalfCar
 from suspension_ctrl.models.quarter_car import QuarterCar
 from suspension_ctrl.roads.profiles import VersedSineBump
 from tests import unilateral_reference as ref
+from tests.cli_helpers import run, write
 
 MS, MU, KS, CS, KT, CT, G = 250.0, 35.0, 16000.0, 1000.0, 160000.0, 300.0, 9.81
 LENGTH, HEIGHT = 0.45, 0.06
@@ -49,18 +49,6 @@ HC_FILE = {"type": "half-car", "sprung_mass": HC_M, "pitch_inertia": HC_I, **AXL
 HC_KEYS = ("body_acceleration", "pitch_acceleration", "front_body_acceleration",
            "rear_body_acceleration", "front_wheel_acceleration", "rear_wheel_acceleration",
            "front_travel", "rear_travel", "front_tyre_force", "rear_tyre_force")
-
-
-def run(capsys, *args):
-    code = main([str(a) for a in args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def write(tmp_path, obj, name="model.json"):
-    path = tmp_path / name
-    path.write_text(json.dumps(obj))
-    return path
 
 
 def cli_peaks(capsys, path, speeds, *extra):
