@@ -64,26 +64,30 @@ def test_quarter_car_body_acceleration_closed_form():
         assert got.rms["body_acceleration"] == pytest.approx(want, rel=1e-12)
 
 
-def _spectral_rms(model, j, q):
-    """sqrt((q / pi) int_0^inf |H_rate(i w)|^2 dw), H_rate the response to the road's rate."""
+def _spectral_rms(model, j, q, delays=None):
+    """sqrt((q / pi) int_0^inf |H_rate(i w)|^2 dw), H_rate the response to the road's rate,
+    every wheel on one track: wheel i's road delayed by ``delays[i]`` (factor
+    exp(-i w tau_i))."""
     a, b, c, d = model.road_matrices()
-    disp = [i for i, ri in enumerate(model.inputs) if ri.signal == "displacement"]
-    rate = [i for i, ri in enumerate(model.inputs) if ri.signal == "velocity"]
     n = a.shape[0]
+    if delays is None:
+        delays = np.zeros(model.n_wheels)
 
     def h2(w):
         s = 1j * w
         u = np.zeros(b.shape[1], complex)
-        u[disp] = 1.0 / s  # the height of a unit-rate road
-        u[rate] = 1.0
+        for k, ri in enumerate(model.inputs):
+            shift = np.exp(-s * delays[ri.wheel])
+            u[k] = shift / s if ri.signal == "displacement" else shift
         x = np.linalg.solve(s * np.eye(n) - a, b @ u)
         return abs(c[j] @ x + d[j] @ u) ** 2
 
-    edges = np.concatenate([[0.0], np.geomspace(1e-3, 1e7, 101)])
-    total = sum(quad(h2, lo, hi, epsabs=0, epsrel=1e-13, limit=200)[0]
+    edges = np.concatenate([[0.0], np.geomspace(1e-3, 1.0, 10), np.linspace(1.0, 300.0, 60)[1:],
+                            np.geomspace(300.0, 1e6, 120)[1:]])
+    total = sum(quad(h2, lo, hi, epsabs=0, epsrel=1e-12, limit=400)[0]
                 for lo, hi in zip(edges[:-1], edges[1:], strict=True))
     top = edges[-1]
-    total += top * h2(top)  # the tail: |H|^2 falls at least as w^-2 that far up
+    total += top * h2(top)
     return math.sqrt(q / math.pi * total)
 
 
@@ -128,30 +132,6 @@ def test_bad_input():
         road_class(1.0)
 
 
-def _delayed_spectral_rms(model, j, q, delays):
-    """As ``_spectral_rms`` for several wheels on one track: wheel i's road delayed by
-    ``delays[i]`` (factor exp(-i w tau_i))."""
-    a, b, c, d = model.road_matrices()
-    n = a.shape[0]
-
-    def h2(w):
-        s = 1j * w
-        u = np.zeros(b.shape[1], complex)
-        for k, ri in enumerate(model.inputs):
-            shift = np.exp(-s * delays[ri.wheel])
-            u[k] = shift / s if ri.signal == "displacement" else shift
-        x = np.linalg.solve(s * np.eye(n) - a, b @ u)
-        return abs(c[j] @ x + d[j] @ u) ** 2
-
-    edges = np.concatenate([[0.0], np.geomspace(1e-3, 1.0, 10), np.linspace(1.0, 300.0, 60)[1:],
-                            np.geomspace(300.0, 1e6, 120)[1:]])
-    total = sum(quad(h2, lo, hi, epsabs=0, epsrel=1e-12, limit=400)[0]
-                for lo, hi in zip(edges[:-1], edges[1:], strict=True))
-    top = edges[-1]
-    total += top * h2(top)
-    return math.sqrt(q / math.pi * total)
-
-
 @pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
 def test_half_car_with_the_wheelbase_delay_against_frequency_integration():
     from suspension_ctrl.models.half_car import Axle, HalfCar
@@ -165,7 +145,7 @@ def test_half_car_with_the_wheelbase_delay_against_frequency_integration():
     delays = model.delays(speed)
     assert delays[1] == pytest.approx(2.6 / speed)
     for name in ("body_acceleration", "pitch_acceleration", "front_tyre_force"):
-        want = _delayed_spectral_rms(model, model.output_index(name), q, delays)
+        want = _spectral_rms(model, model.output_index(name), q, delays)
         assert res.rms[name] == pytest.approx(want, rel=1e-7), name
     assert not res.infinite  # every output of the half car has a finite variance
 
