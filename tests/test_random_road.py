@@ -207,3 +207,31 @@ def test_any_waviness_by_quadrature():
     assert got.rms["suspension_travel"] == pytest.approx(want, rel=1e-8)
     # the body's height follows the road's: infinite for every w
     assert "body_displacement" in got.infinite
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+def test_a_difference_of_delayed_heights_has_a_finite_variance():
+    """The half car's pitch angle follows ``(y_f - y_r) / L`` statically: no net static
+    gain, so its variance is finite; against the spectral integral with the delay."""
+    from suspension_ctrl.models.contract import Model
+    from suspension_ctrl.models.half_car import Axle, HalfCar
+
+    car = HalfCar(1200.0, 1600.0, front=Axle(1.1, 40.0, 25000.0, 1800.0, 200000.0),
+                  rear=Axle(1.5, 40.0, 22000.0, 1600.0, 200000.0))
+    base = car.model()
+    extra = np.zeros((3, base.a.shape[0]))
+    for k, state in enumerate(("theta", "z", "xf")):
+        extra[k, base.states.index(state)] = 1.0
+    model = Model(base.a, base.b, np.vstack([base.c, extra]),
+                  np.vstack([base.d, np.zeros((3, base.d.shape[1]))]), base.inputs,
+                  (*base.outputs, "pitch", "bounce", "front_wheel"),
+                  base.wheel_positions, states=base.states, dampers=base.dampers)
+    gd = PUBLISHED["C"]
+    for speed in (8.0,):
+        res = white_road_rms(model, speed, gd)
+        q = velocity_intensity(gd, speed)
+        want = _spectral_rms(model, model.output_index("pitch"), q, model.delays(speed))
+        assert res.rms["pitch"] == pytest.approx(want, rel=1e-7)
+        # a net static gain (the bounce and a wheel follow the road) stays infinite
+        assert "static gain" in res.infinite["bounce"]
+        assert "static gain" in res.infinite["front_wheel"]

@@ -12,7 +12,9 @@ covariance solves the Lyapunov equation
 
 and each output ``C x~ + (C G0 + D_d) y + D_v y'`` has the variance ``C P C^T`` when its
 static gain ``C G0 + D_d`` from the road's height and its feedthrough ``D_v`` of the road's
-rate vanish; otherwise its variance is infinite (the road's height itself has none
+rate vanish (gains from several wheels that sum to zero leave a difference of delayed
+heights, whose terms are exact too: :func:`height_terms`); otherwise its variance is
+infinite (the road's height itself has none
 bounded, a white rate has none at all) and it is refused with the reason. A later wheel
 on the same track sees the same road delayed by ``wheel_positions[i] / V``; the delay
 enters the covariance exactly through Sylvester equations (:func:`road_covariance`),
@@ -85,14 +87,16 @@ def white_road_rms(model: object, speed: float, roughness: float) -> RoadRMS:
     speed = v.positive_scalar("speed", speed)
     mdl.check_stable()
     a, c, drives, gains, feed = road_drive(mdl)
-    p = road_covariance(a, drives, mdl.delays(speed), q)
+    delays = mdl.delays(speed)
+    p = road_covariance(a, drives, delays, q)
     rms, infinite = {}, {}
     for j, name in enumerate(mdl.outputs):
         why = infinite_variance(c[j], gains[:, j], feed[:, j])
         if why:
             infinite[name] = why
             continue
-        rms[name] = float(np.sqrt(max(c[j] @ p @ c[j], 0.0)))
+        var = c[j] @ p @ c[j] + height_terms(a, c[j], drives, gains[:, j], delays, q)
+        rms[name] = float(np.sqrt(max(var, 0.0)))
     return RoadRMS(speed, float(roughness), rms, infinite)
 
 
@@ -103,7 +107,8 @@ def road_drive(mdl) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], np.ndarra
     ``drives[i]`` is ``b_i = B_v,i + A^-1 B_d,i``, how the road's rate under wheel ``i``
     drives ``x~ = x - sum G0_i y_i``; ``gains[i]`` the outputs' static gains ``C G0_i +
     D_d,i`` from that wheel's road height and ``feed[i]`` their feedthrough ``D_v,i`` of
-    its rate (both ``(wheels, outputs)``).
+    its rate (both ``(wheels, outputs)``); a gain below ``1e-10`` of its terms' sizes is
+    rounding and set to zero.
     """
     a, b, c, d = mdl.road_matrices()
     n, nw = a.shape[0], mdl.n_wheels
@@ -117,23 +122,68 @@ def road_drive(mdl) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], np.ndarra
         g0 = -np.linalg.solve(a, bd)
         bv = b[:, rate].sum(axis=1) if rate else np.zeros(n)
         drives.append(bv - g0)
-        gains[i] = c @ g0 + (d[:, disp].sum(axis=1) if disp else 0.0)
+        dd = d[:, disp].sum(axis=1) if disp else np.zeros(c.shape[0])
+        gain = c @ g0 + dd
+        # a gain that is rounding of cancelling terms (an acceleration's) is zero
+        gain[np.abs(gain) <= 1e-10 * (np.abs(c) @ np.abs(g0) + np.abs(dd))] = 0.0
+        gains[i] = gain
         feed[i] = d[:, rate].sum(axis=1) if rate else 0.0
     return a, c, drives, gains, feed
 
 
 def infinite_variance(c_row: np.ndarray, gains: np.ndarray, feed: np.ndarray) -> str:
     """Why an output (its state row, its static gains and feedthroughs per wheel) has no
-    finite variance on a white-rate road; ``""`` when it has one."""
+    finite variance on a white-rate road; ``""`` when it has one.
+
+    Static gains from several wheels on one track that sum to zero (a pitch angle's
+    ``(y_f - y_r) / L``) leave a difference of the road's heights, which is finite (see
+    :func:`height_terms`); a net static gain is not.
+    """
     scale = float(np.abs(c_row).sum())
-    for i, (g, f) in enumerate(zip(gains, feed, strict=True)):
-        if abs(g) > 1e-9 * max(scale + abs(g), 1e-300):
-            return (f"a static gain of {g:.6g} from the road's height under wheel {i}: the "
-                    "road's height has no bounded variance")
+    net = float(np.sum(gains))
+    size = float(np.abs(gains).sum())
+    if abs(net) > 1e-9 * max(scale + size, 1e-300):
+        where = "under wheel 0" if gains.size == 1 else "of the wheels together"
+        return (f"a static gain of {net:.6g} from the road's height {where}: the road's "
+                "height has no bounded variance")
+    for i, f in enumerate(feed):
         if abs(f) > 1e-12 * (scale + abs(f)):
             return (f"a direct feedthrough of the road's rate under wheel {i}, which is "
                     "white: infinite variance")
     return ""
+
+
+def height_terms(a: np.ndarray, c_row: np.ndarray, drives: list[np.ndarray],
+                 gains: np.ndarray, delays: np.ndarray, q: float) -> float:
+    """The variance an output owes to the road's heights themselves, for static gains
+    ``g_i`` per wheel that sum to zero (0 when every gain is 0).
+
+    The output is ``C x~ + S`` with ``S = sum_i g_i y(t - tau_i) = -sum_i g_i
+    int_{t - tau_i}^t y'``, a window of the white road rate ``w = y'``. With ``x~ =
+    sum_j int_0^inf exp(A u) b_j w(t - tau_j - u) du``, exactly::
+
+        E[x~ S] = -q sum_ij g_i A^-1 (exp(A d_ij) - I) b_j,   d_ij = max(tau_i - tau_j, 0)
+        E[S^2]  =  q sum_ik g_i g_k min(tau_i, tau_k)
+
+    and the returned value is ``2 C E[x~ S] + E[S^2]``.
+    """
+    gains = np.asarray(gains, float)
+    if not np.any(gains):
+        return 0.0
+    from scipy.linalg import expm
+
+    delays = np.asarray(delays, float)
+    eye = np.eye(a.shape[0])
+    cross = np.zeros(a.shape[0])
+    for i, gi in enumerate(gains):
+        if gi == 0.0:
+            continue
+        for j, bj in enumerate(drives):
+            d = float(delays[i] - delays[j])
+            if d > 0.0:
+                cross -= gi * np.linalg.solve(a, (expm(a * d) - eye) @ bj)
+    window = float(gains @ np.minimum.outer(delays, delays) @ gains)
+    return float(q * (2.0 * c_row @ cross + window))
 
 
 def road_covariance(a: np.ndarray, drives: list[np.ndarray], delays: np.ndarray,

@@ -90,6 +90,10 @@ def weighted_road_rms(model: object, speed: float, roughness: float,
     why = infinite_variance(c[j], gains[:, j], feed[:, j])
     if why:
         raise ParameterError(f"`output`: {output} has no finite variance on this road: {why}")
+    if np.any(gains[:, j]):
+        raise ParameterError(f"`output`: {output} follows the road's heights (static gains "
+                             f"{', '.join(f'{g:.6g}' for g in gains[:, j])} per wheel); only "
+                             "outputs without a static response to the road are weighted")
     aw, bw, cw, dw = weighting_ss(weighting)
     n, nw = a.shape[0], aw.shape[0]
     big = np.zeros((n + nw, n + nw))
