@@ -5,9 +5,20 @@
 functions, and applied to sampled records in the frequency domain.
 :mod:`~suspension_ctrl.comfort.metrics`: r.m.s., running r.m.s., MTVV, VDV, crest factor,
 the ratios that call for the additional methods, the multi-axis total and the comfort
-scale of Annex C. NumPy only at import.
+scale of Annex C.
+:mod:`~suspension_ctrl.comfort.bump`: the same metrics of a linear model's weighted
+output over a bump, exactly (:func:`bump_comfort`): the weighting appended to the model
+(:func:`weighted_model`), its exact response integrated by adaptive quadrature.
+NumPy only at import.
 """
 
+from suspension_ctrl.comfort.bump import (
+    BumpComfort,
+    bump_comfort,
+    bump_comfort_sweep,
+    comfort_dataframe,
+    weighted_model,
+)
 from suspension_ctrl.comfort.metrics import (
     ComfortMetrics,
     comfort_label,
@@ -29,9 +40,13 @@ from suspension_ctrl.comfort.weighting import (
 
 __all__ = [
     "WEIGHTINGS",
+    "BumpComfort",
     "ComfortMetrics",
     "Weighting",
     "apply_weighting",
+    "bump_comfort",
+    "bump_comfort_sweep",
+    "comfort_dataframe",
     "comfort_label",
     "comfort_metrics",
     "get_weighting",
@@ -40,6 +55,7 @@ __all__ = [
     "running_rms",
     "total_value",
     "vdv",
+    "weighted_model",
     "weighting_response",
     "weighting_tf",
 ]
