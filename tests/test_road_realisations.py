@@ -117,6 +117,32 @@ def test_periodogram_of_one_realisation_is_the_psd_at_each_frequency(waviness):
     assert np.max(pxx[outside]) < 1e-20 * np.max(pxx[inside])
 
 
+def test_gaussian_amplitudes_are_exponential_periodograms_of_mean_gd():
+    """With Rayleigh amplitudes each periodogram ordinate over Gd is an exponential
+    variable of mean 1 (chi-square with 2 degrees of freedom over 2): over 200 seeds
+    its mean is 1 within a few standard errors and P(ordinate < Gd) = 1 - 1/e."""
+    gd0, dx, length, band = CLASS["D"], 0.1, 40.0, (0.1, 4.0)
+    ratios = []
+    for seed in range(200):
+        h = road_realisation(gd0, length, spacing=dx, seed=seed, band=band,
+                             amplitudes="gaussian").height_samples[:-1]
+        n, pxx = periodogram(h, dx)
+        inside = (n >= band[0] - 1e-12) & (n <= band[1] + 1e-12)
+        ratios.append(pxx[inside] / power_law(n[inside], gd0, 2.0))
+    r = np.concatenate(ratios)
+    assert abs(r.mean() - 1.0) < 4.0 / math.sqrt(r.size)
+    p = math.exp(-1.0)
+    below = float(np.mean(r < 1.0))
+    assert abs(below - (1.0 - p)) < 4.0 * math.sqrt(p * (1 - p) / r.size)
+    # the fixed amplitudes have no spread at all
+    h = road_realisation(gd0, length, spacing=dx, seed=1, band=band).height_samples[:-1]
+    n, pxx = periodogram(h, dx)
+    inside = (n >= band[0] - 1e-12) & (n <= band[1] + 1e-12)
+    assert np.ptp(pxx[inside] / power_law(n[inside], gd0, 2.0)) < 1e-9
+    with pytest.raises(ParameterError, match="`amplitudes`"):
+        road_realisation(gd0, length, amplitudes="rayleigh")
+
+
 def test_default_band_reaches_just_below_nyquist():
     dx, length = 0.05, 10.0
     h = road_realisation(CLASS["A"], length, spacing=dx, seed=0).height_samples[:-1]

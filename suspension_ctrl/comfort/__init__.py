@@ -9,7 +9,10 @@ scale of Annex C.
 :mod:`~suspension_ctrl.comfort.bump`: the same metrics of a linear model's weighted
 output over a bump, exactly (:func:`bump_comfort`): the weighting appended to the model
 (:func:`weighted_model`), its exact response integrated by adaptive quadrature.
-NumPy only at import.
+:mod:`~suspension_ctrl.comfort.random_road`: the weighted r.m.s. on an ISO 8608 road
+(:func:`weighted_road_rms`), exact. :mod:`~suspension_ctrl.comfort.realisations`: the
+r.m.s. of any damper on a random road from exact runs over seeded realisations, with a
+confidence interval (:func:`realisation_rms`). NumPy only at import.
 """
 
 from suspension_ctrl.comfort.bump import (
@@ -28,6 +31,12 @@ from suspension_ctrl.comfort.metrics import (
     total_value,
     vdv,
 )
+from suspension_ctrl.comfort.random_road import weighted_road_rms, weighting_ss
+from suspension_ctrl.comfort.realisations import (
+    RealisationRMS,
+    realisation_rms,
+    realisations_dataframe,
+)
 from suspension_ctrl.comfort.weighting import (
     WEIGHTINGS,
     Weighting,
@@ -42,6 +51,7 @@ __all__ = [
     "WEIGHTINGS",
     "BumpComfort",
     "ComfortMetrics",
+    "RealisationRMS",
     "Weighting",
     "apply_weighting",
     "bump_comfort",
@@ -51,11 +61,15 @@ __all__ = [
     "comfort_metrics",
     "get_weighting",
     "min_duration",
+    "realisation_rms",
+    "realisations_dataframe",
     "rms",
     "running_rms",
     "total_value",
     "vdv",
     "weighted_model",
+    "weighted_road_rms",
     "weighting_response",
+    "weighting_ss",
     "weighting_tf",
 ]

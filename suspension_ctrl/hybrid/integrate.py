@@ -209,6 +209,12 @@ class HybridResponse:
                 for k in self.outputs}
 
     @property
+    def segment_starts(self) -> np.ndarray:
+        """Start of each exact segment in the result's time unit: the solution is smooth
+        between two of them (every switch, phase change and flight event is one)."""
+        return np.array([s.start for s in self.segments]) * self._time_scale
+
+    @property
     def run_end(self) -> float:
         """End of the exact solution in the result's time unit (see ``until``)."""
         return self.segments[-1].end * self._time_scale

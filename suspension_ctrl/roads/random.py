@@ -145,7 +145,8 @@ def _band(band: object, nyquist: float) -> tuple[float, float]:
 def road_realisation(roughness: float, length: float, *, waviness: float = 2.0,
                      spacing: float = 0.05,
                      seed: int | np.random.Generator | None = None,
-                     band: tuple[float, float] | None = None) -> SampledProfile:
+                     band: tuple[float, float] | None = None,
+                     amplitudes: str = "fixed") -> SampledProfile:
     """A random road of displacement PSD ``Gd(n) = Gd(n0) (n / n0)^-w``, sampled.
 
     The method of ISO 8608's annex on generating profiles: a sum of cosines of
@@ -182,6 +183,13 @@ def road_realisation(roughness: float, length: float, *, waviness: float = 2.0,
         ``(n_min, n_max)`` [cycle/m]: only the ``n_k`` inside (edges included), with
         ``0 < n_min < n_max`` and ``n_min`` below the Nyquist frequency ``1 / (2 dx)``.
         Default: every ``n_k`` from ``1 / L`` up to the Nyquist frequency.
+    amplitudes : {"fixed", "gaussian"}, optional
+        ``"fixed"`` (default): the annex's deterministic amplitudes above. ``"gaussian"``:
+        each amplitude times an independent Rayleigh factor of mean square 1 (with the
+        uniform phase, a complex Gaussian coefficient), so the road is a stationary
+        Gaussian process of PSD ``Gd(n_k)`` in expectation: the variance of a response
+        then differs from one realisation to the next as it does on real roads, which
+        is what a confidence interval from independent realisations needs.
 
     Returns
     -------
@@ -215,6 +223,10 @@ def road_realisation(roughness: float, length: float, *, waviness: float = 2.0,
     rng = _generator(seed)
     k = np.arange(1, (count + 1) // 2)  # 1 .. ceil(N/2) - 1
     phase = rng.uniform(0.0, 2.0 * math.pi, size=k.size)
+    if amplitudes not in ("fixed", "gaussian"):
+        raise ParameterError(f"`amplitudes`: must be 'fixed' or 'gaussian', got {amplitudes!r}")
+    factor = (rng.rayleigh(math.sqrt(0.5), size=k.size) if amplitudes == "gaussian"
+              else np.ones(k.size))
     n = k / span
     keep = np.ones(k.size, bool)
     if band is not None:
@@ -230,7 +242,7 @@ def road_realisation(roughness: float, length: float, *, waviness: float = 2.0,
                 f"`band`: ({lo:g}, {hi:g}) cycle/m holds none of the frequencies k / L "
                 f"(steps of {1 / span:g} cycle/m on a {span:g} m road); widen the band or "
                 "lengthen the road")
-    amplitude = np.sqrt(2.0 * gd * (n[keep] / N0) ** (-w) / span)
+    amplitude = np.sqrt(2.0 * gd * (n[keep] / N0) ** (-w) / span) * factor[keep]
     spectrum = np.zeros(count // 2 + 1, complex)
     # irfft(X)[j] = (1/N) (X_0 + 2 sum_k Re(X_k exp(2 pi i k j / N)) + ...): X_k = N a / 2
     spectrum[k[keep]] = 0.5 * count * amplitude * np.exp(1j * phase[keep])
