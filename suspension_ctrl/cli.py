@@ -71,7 +71,8 @@ reaching the bump's start. ``--tyre point`` (the default) is point contact.
 [--waviness 2] --speed LIST --format json`` prints one row per speed, ``{"speed",
 "class", "roughness" (m^3), "waviness", "rms_<output>" ..., "weighted_rms_body_acceleration"}``:
 each r.m.s. the exact standard deviation of the output's dynamic part on the ISO 8608
-road (Lyapunov and Sylvester equations, :mod:`suspension_ctrl.analysis.random_response`),
+road (Lyapunov and Sylvester equations for ``w = 2``, frequency integration otherwise,
+:mod:`suspension_ctrl.analysis.random_response`),
 the last weighted by Wk; an output of infinite variance has no key and its reason goes
 to stderr.
 
@@ -728,7 +729,7 @@ def _tyre_road(text: str | None, bump: object,
 def _random_road_rows(args: argparse.Namespace) -> Rows:
     """``random-road``: each output's exact r.m.s. at each speed on an ISO 8608 road; the
     outputs of infinite variance are named on stderr with the reason."""
-    from suspension_ctrl.analysis.random_response import white_road_rms
+    from suspension_ctrl.analysis.random_response import road_rms
     from suspension_ctrl.comfort.random_road import weighted_road_rms
     from suspension_ctrl.files import load_model
     from suspension_ctrl.roads.random import class_roughness, road_class
@@ -744,15 +745,12 @@ def _random_road_rows(args: argparse.Namespace) -> Rows:
         gd = _positive_number("--roughness", args.roughness, "m^3")
         name = road_class(gd)
     waviness = _positive_number("--waviness", args.waviness, "")
-    if waviness != 2.0:
-        raise ParameterError(f"`--waviness`: {waviness:g}: only 2 is solved here (the road's "
-                             "rate is then white and the r.m.s. exact)")
     loaded = load_model(args.model)
     if not loaded.linear:
         raise ParameterError(f"`--model`: {args.model} has a nonlinear damper; random-road "
                              "solves linear models")
     model = loaded.model
-    results = [white_road_rms(model, float(x), gd) for x in speeds]
+    results = [road_rms(model, float(x), gd, waviness) for x in speeds]
     columns: dict[str, object] = {"speed": speeds, "class": name, "roughness": gd,
                                   "waviness": waviness}
     for out in model.outputs:
@@ -762,7 +760,7 @@ def _random_road_rows(args: argparse.Namespace) -> Rows:
         print(f"{PROG}: rms_{out} left out: {why}", file=sys.stderr)
     if "body_acceleration" in results[0].rms:
         columns["weighted_rms_body_acceleration"] = np.array(
-            [weighted_road_rms(model, float(x), gd) for x in speeds])
+            [weighted_road_rms(model, float(x), gd, waviness=waviness) for x in speeds])
     else:
         print(f"{PROG}: weighted_rms_body_acceleration left out: the model has no "
               "body_acceleration of finite variance", file=sys.stderr)

@@ -49,7 +49,7 @@ def test_roughness_names_its_class(tmp_path, capsys):
     (("--roughness", "-1", "--speed", "10"), "--roughness"),
     (("--roughness", "abc", "--speed", "10"), "--roughness"),
     (("--class", "B", "--speed", "0"), "--speed"),
-    (("--class", "B", "--speed", "10", "--waviness", "2.5"), "--waviness"),
+    (("--class", "B", "--speed", "10", "--waviness", "0"), "--waviness"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, needle):
     path = write(tmp_path, QC)
@@ -58,3 +58,43 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, needle):
     assert code == 2 and out == ""
     assert len(lines) == 1 and lines[0].startswith("suspension-ctrl: error: ")
     assert needle in lines[0]
+
+
+def test_any_waviness_against_the_test_own_spectral_integral(tmp_path, capsys):
+    """w = 3: the body's weighted and unweighted r.m.s. against quad of |H|^2 Gd(f/V)/V
+    over f (the weighting's analogue response times the car's)."""
+    import math
+
+    import numpy as np
+    from scipy.integrate import quad
+
+    from suspension_ctrl.comfort.weighting import weighting_response
+    from suspension_ctrl.models.quarter_car import QuarterCar
+
+    path = write(tmp_path, QC)
+    code, out, err = run(capsys, "random-road", "--model", path, "--roughness", "1e-4",
+                         "--waviness", "3", "--speed", "15", "--format", "json")
+    assert code == 0
+    row = json.loads(out)[0]
+    assert row["waviness"] == 3.0 and row["class"] == "B"
+    assert "rms_body_displacement" not in row and "rms_body_displacement" in err
+    model = QuarterCar(*(QC[k] for k in ("sprung_mass", "unsprung_mass",
+                                         "suspension_stiffness", "suspension_damping",
+                                         "tyre_stiffness"))).model()
+    a, b, c, d = model.road_matrices()
+    j = model.output_index("body_acceleration")
+
+    def g(f, weighted):
+        s = 2j * math.pi * f
+        h = c[j] @ np.linalg.solve(s * np.eye(a.shape[0]) - a, b[:, 0]) + d[j, 0]
+        if weighted:
+            h = h * weighting_response("Wk", f)
+        return abs(h) ** 2 * 1e-4 * (f / (0.1 * 15.0)) ** -3.0 / 15.0
+
+    edges = np.concatenate([np.geomspace(1e-6, 1.0, 13), np.geomspace(1.0, 1e5, 41)[1:]])
+    for key, weighted in (("rms_body_acceleration", False),
+                          ("weighted_rms_body_acceleration", True)):
+        want = math.sqrt(sum(quad(g, lo, hi, args=(weighted,), epsabs=0, epsrel=1e-11,
+                                  limit=200)[0] for lo, hi in zip(edges[:-1], edges[1:],
+                                                                  strict=True)))
+        assert row[key] == pytest.approx(want, rel=1e-7), key

@@ -2,9 +2,10 @@
 
 A linear model's output weighted by an ISO 2631-1 weighting is itself a linear model:
 the weighting's state space (:func:`weighting_ss`, its stages in series) fed by the
-output. On a road of waviness 2 its variance then solves the same Lyapunov and
-Sylvester equations as the model's own outputs
-(:func:`suspension_ctrl.analysis.random_response.road_covariance`): exact, not sampled.
+output (:func:`~suspension_ctrl.comfort.bump.weighted_model`). On a road of waviness 2
+its variance then solves the same Lyapunov and Sylvester equations as the model's own
+outputs (:func:`suspension_ctrl.analysis.random_response.road_covariance`): exact, not
+sampled.
 """
 
 from __future__ import annotations
@@ -12,11 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from suspension_ctrl import validation as v
-from suspension_ctrl.analysis.random_response import (
-    infinite_variance,
-    road_covariance,
-    road_drive,
-)
+from suspension_ctrl.analysis.random_response import infinite_variance, road_drive
 from suspension_ctrl.comfort.weighting import get_weighting
 from suspension_ctrl.errors import ParameterError
 from suspension_ctrl.models.contract import as_model
@@ -55,9 +52,17 @@ def weighting_ss(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
 
 
 def weighted_road_rms(model: object, speed: float, roughness: float,
-                      output: str = "body_acceleration", weighting: str = "Wk") -> float:
-    """Exact r.m.s. of ``output`` weighted by ``weighting`` on a ``w = 2`` road [unit of
-    the output, m/s^2 for an acceleration].
+                      output: str = "body_acceleration", weighting: str = "Wk", *,
+                      waviness: float = 2.0) -> float:
+    """R.m.s. of ``output`` weighted by ``weighting`` on an ISO 8608 road [unit of the
+    output, m/s^2 for an acceleration].
+
+    The weighted output is an output of the model with the weighting appended
+    (:func:`~suspension_ctrl.comfort.bump.weighted_model`): for ``w = 2`` its variance
+    solves the Lyapunov and Sylvester equations exactly
+    (:func:`~suspension_ctrl.analysis.random_response.white_road_rms`), for any other
+    waviness it is integrated over frequency
+    (:func:`~suspension_ctrl.analysis.random_response.road_rms`).
 
     Parameters
     ----------
@@ -71,6 +76,8 @@ def weighted_road_rms(model: object, speed: float, roughness: float,
         The model's output to weight.
     weighting : str
         ``Wk`` (vertical, seated), ``Wd``, ...
+    waviness : float
+        ``w`` [-], > 0 (2 for the ISO classes).
 
     Raises
     ------
@@ -78,32 +85,30 @@ def weighted_road_rms(model: object, speed: float, roughness: float,
         For bad input, an unknown output, or an output of infinite variance on such a
         road (the reason is given).
     """
+    from suspension_ctrl.analysis.random_response import road_rms
+    from suspension_ctrl.comfort.bump import weighted_model
+
     mdl = as_model(model)
-    q = velocity_intensity(roughness, speed)
     speed = v.positive_scalar("speed", speed)
+    velocity_intensity(roughness, speed)  # checks the roughness
+    w = v.positive_scalar("waviness", waviness)
     if output not in mdl.outputs:
         raise ParameterError(f"`output`: {mdl.name!r} has no output {output!r}; its outputs "
                              f"are {', '.join(mdl.outputs)}")
     mdl.check_stable()
-    a, c, drives, gains, feed = road_drive(mdl)
-    j = mdl.output_index(output)
-    why = infinite_variance(c[j], gains[:, j], feed[:, j])
-    if why:
-        raise ParameterError(f"`output`: {output} has no finite variance on this road: {why}")
-    if np.any(gains[:, j]):
-        raise ParameterError(f"`output`: {output} follows the road's heights (static gains "
-                             f"{', '.join(f'{g:.6g}' for g in gains[:, j])} per wheel); only "
-                             "outputs without a static response to the road are weighted")
-    aw, bw, cw, dw = weighting_ss(weighting)
-    n, nw = a.shape[0], aw.shape[0]
-    big = np.zeros((n + nw, n + nw))
-    big[:n, :n] = a
-    big[n:, :n] = bw @ c[j][None, :]
-    big[n:, n:] = aw
-    row = np.concatenate([dw * c[j], cw.ravel()])
-    p = road_covariance(big, [np.concatenate([bi, np.zeros(nw)]) for bi in drives],
-                        mdl.delays(speed), q)
-    return float(np.sqrt(max(row @ p @ row, 0.0)))
+    if w == 2.0:
+        a, c, drives, gains, feed = road_drive(mdl)
+        j = mdl.output_index(output)
+        why = infinite_variance(c[j], gains[:, j], feed[:, j])
+        if why:
+            raise ParameterError(f"`output`: {output} has no finite variance on this road: "
+                                 f"{why}")
+    res = road_rms(weighted_model(mdl, output, weighting), speed, roughness, w)
+    name = f"weighted_{output}"
+    if name in res.infinite:
+        raise ParameterError(f"`output`: {output} weighted by {weighting} has no finite "
+                             f"variance on this road: {res.infinite[name]}")
+    return res.rms[name]
 
 
 __all__ = ["weighted_road_rms", "weighting_ss"]
