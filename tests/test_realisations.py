@@ -126,3 +126,32 @@ def test_bad_input_names_the_parameter(kwargs, name):
     with pytest.raises(ParameterError, match=f"`{name}`"):
         realisation_rms(QuarterCar(MS, MU, KS, CS, KT), LinearDamper(CS), args.pop("speed"),
                         args.pop("roughness"), **args)
+
+
+def test_weighted_output_against_the_weighted_linear_model():
+    """Wk on the body's acceleration of one realisation: the hybrid run's output weighted
+    by the sampled first-order hold against the exact linear engine's solution of the
+    model with the weighting appended (``weighted_model``), squared and integrated by
+    Simpson's rule on a fine grid."""
+    from suspension_ctrl.comfort.bump import weighted_model
+    from suspension_ctrl.engine.response import road_response
+
+    car = QuarterCar(MS, MU, KS, CS, KT)
+    speed, length, spacing, warmup = 15.0, 45.0, 0.1, 15.0
+    cols = realisation_kernel(np.array([4]), np.array([speed]), model=car,
+                              dampers=LinearDamper(CS), roughness=GD_C, waviness=2.0,
+                              length=length, spacing=spacing, warmup=warmup,
+                              contact="bilateral", outputs=(),
+                              weighted=(("body_acceleration", "Wk"),))
+    road = road_realisation(GD_C, length, spacing=spacing, seed=4, amplitudes="gaussian")
+    exact = road_response(weighted_model(car), road, speed)
+    t = np.linspace(warmup / speed, length / speed, 40001)
+    y = exact.evaluate(t)[exact.outputs.index("weighted_body_acceleration")]
+    want = simpson(y**2, x=t) / (t[-1] - t[0])
+    assert cols["ms_weighted_body_acceleration"][0] == pytest.approx(want, rel=3e-4)
+    # and the weighting matters: the unweighted mean square is far from it
+    plain = realisation_kernel(np.array([4]), np.array([speed]), model=car,
+                               dampers=LinearDamper(CS), roughness=GD_C, waviness=2.0,
+                               length=length, spacing=spacing, warmup=warmup,
+                               contact="bilateral", outputs=("body_acceleration",))
+    assert abs(plain["ms_body_acceleration"][0] / want - 1) > 0.1

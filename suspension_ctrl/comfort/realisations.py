@@ -120,6 +120,35 @@ def window_mean_squares(response: object, cuts: np.ndarray, start: float, end: f
     return {name: float(w @ values[name] ** 2) / span for name in outputs}
 
 
+def weighted_mean_square(response: object, output: str, weighting: str, start: float,
+                         end: float, rate: float) -> float:
+    """Mean square over ``[start, end]`` [s] of ``output`` of an exact run weighted by
+    ``weighting`` (ISO 2631-1, BS 6841), the weighting run from the run's start.
+
+    The output is sampled from the exact solution at ``h = 0.05 / rate`` (``rate`` the
+    fastest mode's ``|lambda|`` [rad/s]) and the weighting's state space is stepped by
+    its exact discretisation for an input linear between samples (first-order hold):
+    the only error is the output's departure from linear between samples, a relative
+    ``(|lambda| h)^2 / 12``, below 3e-4; the mean square is the trapezoidal rule on the
+    weighted samples (the same order).
+    """
+    from scipy.signal import cont2discrete, dlsim
+
+    from suspension_ctrl.comfort.random_road import weighting_ss
+
+    aw, bw, cw, dw = weighting_ss(weighting)
+    steps = int(math.ceil(end * rate / 0.05))
+    t = np.linspace(0.0, end, steps + 1)
+    u = response.evaluate(t)[output]
+    ad, bd, cd, dd, h = cont2discrete((aw, bw, cw, np.array([[dw]])), end / steps,
+                                      method="foh")
+    _, y, _ = dlsim((ad, bd, cd, dd, h), u)
+    y = y.ravel()
+    keep = t >= start
+    tk, yk = t[keep], y[keep]
+    return float(np.trapezoid(yk**2, tk) / (tk[-1] - tk[0]))
+
+
 def _fastest_rate(mdl) -> float:
     """Largest ``|lambda|`` [rad/s] of the model with each damper at zero and at twice
     its coefficient: a bound, with margin, on the rates of the hybrid layer's modes."""
@@ -136,16 +165,19 @@ def _fastest_rate(mdl) -> float:
 
 def realisation_kernel(seed: np.ndarray, speed: np.ndarray, *, model: object,
                        dampers: object, roughness: float, waviness: float, length: float,
-                       spacing: float, warmup: float, contact: str, outputs: tuple[str, ...]
+                       spacing: float, warmup: float, contact: str, outputs: tuple[str, ...],
+                       weighted: tuple[tuple[str, str], ...] = ()
                        ) -> dict[str, np.ndarray]:
-    """Sweep kernel: each point's mean squares ``ms_<output>`` on the realisation of
-    seed ``seed[i]`` at ``speed[i]`` [m/s] (see :func:`realisation_rms`)."""
+    """Sweep kernel: each point's mean squares ``ms_<output>`` (and
+    ``ms_weighted_<output>`` for each ``(output, weighting)`` of ``weighted``) on the
+    realisation of seed ``seed[i]`` at ``speed[i]`` [m/s] (see :func:`realisation_rms`)."""
     from suspension_ctrl.hybrid.study import bump_response
     from suspension_ctrl.roads.random import road_realisation
 
     mdl = as_model(model)
     positions = np.asarray(mdl.wheel_positions, float)
     cols = {f"ms_{name}": np.empty(seed.size) for name in outputs}
+    cols.update({f"ms_weighted_{name}": np.empty(seed.size) for name, _ in weighted})
     rate = _fastest_rate(mdl)
     for i, (s, x) in enumerate(zip(seed, speed, strict=True)):
         road = road_realisation(roughness, length, waviness=waviness, spacing=spacing,
@@ -158,13 +190,17 @@ def realisation_kernel(seed: np.ndarray, speed: np.ndarray, *, model: object,
         found = window_mean_squares(res, cuts, start, road.length / x, outputs, rate)
         for name in outputs:
             cols[f"ms_{name}"][i] = found[name]
+        for name, weighting in weighted:
+            cols[f"ms_weighted_{name}"][i] = weighted_mean_square(
+                res, name, weighting, start, road.length / x, rate)
     return cols
 
 
 def realisation_rms(model: object, dampers: object, speed: float, roughness: float, *,
                     waviness: float = 2.0, realisations: int = 10, length: float = 200.0,
                     spacing: float = 0.1, warmup: float = 40.0, seed: int = 0,
-                    outputs: Sequence[str] | None = None, contact: str = "bilateral",
+                    outputs: Sequence[str] | None = None,
+                    weighted: Mapping[str, str] | None = None, contact: str = "bilateral",
                     confidence: float = 0.95, executor: object = None,
                     progress: bool | None = None) -> RealisationRMS:
     """R.m.s. of a model's outputs with any dampers on an ISO 8608 road, estimated from
@@ -199,6 +235,11 @@ def realisation_rms(model: object, dampers: object, speed: float, roughness: flo
         The first realisation's seed.
     outputs : sequence of str, optional
         The outputs to estimate (default every output of the model).
+    weighted : mapping of str to str, optional
+        ``{output: weighting}``: also estimate ``weighted_<output>``, the output weighted
+        by an ISO 2631-1 / BS 6841 weighting (``{"body_acceleration": "Wk"}``), from the
+        exact output sampled finely and the weighting's exact first-order-hold
+        discretisation (:func:`weighted_mean_square`, relative error below 3e-4).
     contact : {"bilateral", "unilateral"}
         Tyres glued to the road, or leaving it when their load falls to zero.
     confidence : float
@@ -237,14 +278,24 @@ def realisation_rms(model: object, dampers: object, speed: float, roughness: flo
         if name not in mdl.outputs:
             raise ParameterError(f"`outputs`: {mdl.name!r} has no output {name!r}; its "
                                  f"outputs are {', '.join(mdl.outputs)}")
+    pairs = tuple((name, w) for name, w in (weighted or {}).items())
+    if pairs:
+        from suspension_ctrl.comfort.weighting import get_weighting
+
+        for name, w in pairs:
+            if name not in mdl.outputs:
+                raise ParameterError(f"`weighted`: {mdl.name!r} has no output {name!r}")
+            get_weighting(w)
     seeds = seed + np.arange(realisations)
     knots = length / spacing * (1 + len(mdl.wheel_positions))
     res = sweep.run(realisation_kernel, {"seed": seeds, "speed": np.full(realisations, speed)},
                     seconds_per_point=SECONDS_PER_KNOT * knots, executor=executor,
                     progress=progress, desc="realisations",
-                    names=tuple(f"ms_{n}" for n in names), model=mdl, dampers=dampers,
+                    names=tuple(f"ms_{n}" for n in names) + tuple(
+                        f"ms_weighted_{n}" for n, _ in pairs), model=mdl, dampers=dampers,
                     roughness=roughness, waviness=waviness, length=length,
-                    spacing=spacing, warmup=warmup, contact=contact, outputs=names)
+                    spacing=spacing, warmup=warmup, contact=contact, outputs=names,
+                    weighted=pairs)
     failed = {int(seeds[i]): msg for i, msg in res.messages.items()}
     ok = res.ok
     count = int(ok.sum())
@@ -256,7 +307,7 @@ def realisation_rms(model: object, dampers: object, speed: float, roughness: flo
 
     factor = float(student.ppf(0.5 + 0.5 * confidence, count - 1)) / math.sqrt(count)
     rms, low, high, squares = {}, {}, {}, {}
-    for name in names:
+    for name in names + tuple(f"weighted_{n}" for n, _ in pairs):
         ms = res.columns[f"ms_{name}"][ok]
         mean, half = float(ms.mean()), factor * float(ms.std(ddof=1))
         rms[name] = math.sqrt(mean)
@@ -279,4 +330,4 @@ def realisations_dataframe(results: Sequence[RealisationRMS] | Mapping[Any, Real
 
 
 __all__ = ["RealisationRMS", "realisation_rms", "realisations_dataframe",
-           "window_mean_squares"]
+           "weighted_mean_square", "window_mean_squares"]

@@ -240,15 +240,18 @@ class HybridResponse:
         out = np.zeros((len(self.outputs), theta.size))
         starts = np.array([s.start for s in self.segments])
         which = np.clip(np.searchsorted(starts, theta, side="right") - 1, 0, None)
-        for k in np.unique(which):
-            rec = self.segments[k]
-            sel = (which == k) & (theta >= 0)
-            if not sel.any():
+        which[theta < 0] = -1
+        order = np.argsort(which, kind="stable")
+        keys, first = np.unique(which[order], return_index=True)
+        bounds = np.append(first, order.size)
+        for k, lo, hi in zip(keys, bounds[:-1], bounds[1:], strict=True):
+            if k < 0:
                 continue
+            sel = order[lo:hi]
+            rec = self.segments[k]
             mode = self._modes[(rec.phase, rec.regions)]
             seg = segment(mode, rec.state, self.ratio)
             out[:, sel] = seg.values(theta[sel] - rec.start, 0)[mode.n_ports:]
-        out[:, theta < 0] = 0.0
         return {name: out[j] * self.scales.get(name, 1.0)
                 for j, name in enumerate(self.outputs)}
 
