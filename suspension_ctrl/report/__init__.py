@@ -18,6 +18,7 @@ from suspension_ctrl.report import (
     approximations,
     bistate,
     claims,
+    comfort,
     contact,
     half_car,
     quarter_car,
@@ -40,6 +41,7 @@ SECTIONS: list[Callable[[Report], None]] = [
     ride.section_ride,
     half_car.section_half_car,
     contact.section_contact,
+    comfort.section_comfort,
 ]
 
 
@@ -55,8 +57,9 @@ def build(output: Path) -> Path:
     rep.add(
         "Exact results for the base-excited SDOF and the quarter car over a versed-sine "
         "bump (reference chapters 2-3), with bi-state dampers (chapter 5) and the limit no "
-        "damper can beat, the measured ride over a hump (section 3.5) and the half car "
-        "that couples its two quarter cars. Normalisation: `r = w/wn = tn/tp`, "
+        "damper can beat, the measured ride over a hump (section 3.5), the half car "
+        "that couples its two quarter cars, and ride comfort over the hump and on random "
+        "roads. Normalisation: `r = w/wn = tn/tp`, "
         "accelerations over `wn^2 hb`, displacements over `hb`, time over `tp`. Peaks are "
         "maxima over all time from the extrema of the exact solution, never read off a "
         "time grid.\n"
