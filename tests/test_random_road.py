@@ -235,3 +235,49 @@ def test_a_difference_of_delayed_heights_has_a_finite_variance():
         # a net static gain (the bounce and a wheel follow the road) stays infinite
         assert "static gain" in res.infinite["bounce"]
         assert "static gain" in res.infinite["front_wheel"]
+
+
+def test_half_car_delayed_covariance_against_long_simulations_of_realisations():
+    """The Sylvester terms against the sample mean squares of long simulated rides: twelve
+    Gaussian realisations of 600 m at 0.05 m, the front wheel on the road and the rear
+    on the same samples 52 spacings (the 2.6 m wheelbase) later, stepped exactly (the
+    road is linear between samples: first-order hold, ``scipy.signal.lsim``); 99 %
+    intervals from the twelve. The same rides with both wheels in phase (no delay) give a
+    pitch acceleration that the interval excludes."""
+    from scipy.signal import lsim
+    from scipy.stats import t as student
+
+    from suspension_ctrl.models.half_car import Axle, HalfCar
+    from suspension_ctrl.roads.random import road_realisation
+
+    car = HalfCar(1200.0, 1600.0, front=Axle(1.1, 40.0, 25000.0, 1800.0, 200000.0),
+                  rear=Axle(1.5, 40.0, 22000.0, 1600.0, 200000.0))
+    model = car.model()
+    a, b, c, d = model.road_matrices()
+    gd, speed, dx = PUBLISHED["C"], 15.0, 0.05
+    lag = round(2.6 / dx)
+    names = ("pitch_acceleration", "front_body_acceleration", "rear_travel")
+    rows = [model.output_index(n) for n in names]
+    squares = {True: [], False: []}
+    for seed in range(12):
+        road = road_realisation(gd, 600.0, spacing=dx, seed=seed, amplitudes="gaussian")
+        y = road.height_samples[:-1]
+        t = dx * np.arange(y.size) / speed
+        for delayed in (True, False):
+            u = np.column_stack([y, np.roll(y, lag) if delayed else y])
+            # two periods: the second is the stationary ride
+            _, out, _ = lsim((a, b, c, d), np.vstack([u, u]),
+                             np.concatenate([t, t + t[-1] + t[1]]))
+            second = out[y.size:, rows]
+            squares[delayed].append(np.mean(second**2, axis=0))
+    exact = white_road_rms(car, speed, gd).rms
+    for delayed in (True, False):
+        ms = np.array(squares[delayed])
+        half = student.ppf(0.995, ms.shape[0] - 1) * ms.std(axis=0, ddof=1) / math.sqrt(
+            ms.shape[0])
+        low, high = np.sqrt(ms.mean(axis=0) - half), np.sqrt(ms.mean(axis=0) + half)
+        inside = [low[k] <= exact[n] <= high[k] for k, n in enumerate(names)]
+        if delayed:
+            assert all(inside), (names, low, high, [exact[n] for n in names])
+        else:
+            assert not inside[0]  # in phase, the pitch is far too small
