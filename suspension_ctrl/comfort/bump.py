@@ -133,7 +133,10 @@ def weighted_model(model: object, output: str = "body_acceleration",
     d = np.vstack([mdl.d, dw * dj[None, :]])
     pad = np.zeros((2, nw))
     dampers = tuple(DamperPort(p.name, p.wheel, p.force, np.hstack([p.c, pad]), p.d,
-                               p.coefficient) for p in mdl.dampers)
+                               p.coefficient, None if p.sprung_velocity is None else (
+                                   np.concatenate([p.sprung_velocity[0], np.zeros(nw)]),
+                                   p.sprung_velocity[1]))
+                    for p in mdl.dampers)
     tyres = tuple(TyrePort(t.name, t.wheel, np.concatenate([t.c, np.zeros(nw)]),
                            t.stiffness, t.damping, t.static_mass, t.force_output)
                   for t in mdl.tyres)

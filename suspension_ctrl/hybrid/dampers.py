@@ -32,6 +32,8 @@ from suspension_ctrl import validation as v
 from suspension_ctrl.errors import ParameterError
 
 PHASES = ("during", "after")
+#: Region of a gate slot held on its surface by the damper it gates (Filippov sliding).
+SLIDING = -1
 
 
 @dataclass(frozen=True)
@@ -94,6 +96,89 @@ class PiecewiseAffine:
         above = self.region(0.0)
         below = int(np.searchsorted(self.edges, 0.0, side="left"))
         return float(max(abs(self.intercepts[above]), abs(self.intercepts[below])))
+
+
+@dataclass(frozen=True, eq=False)
+class GatedLaw:
+    """A slot's law chosen by the regions of other slots, its gates.
+
+    A gate is a slot of the plant with no force whose variable is a measured signal
+    (a semi-active law's body velocity, say) and whose law splits it into regions; in
+    each combination of the gates' regions this slot acts with ``choices[pattern]``.
+    Every choice has the same edges, so the slot's own regions (and events) do not
+    depend on the gates: a gate's crossing switches the coefficient, an event of the
+    exact run like any other.
+
+    Attributes
+    ----------
+    gates : tuple of int
+        The gate slots, by index in the plant.
+    choices : dict of tuple of int to PiecewiseAffine
+        The law for each tuple of the gates' regions (in the order of ``gates``).
+    """
+
+    gates: tuple[int, ...]
+    choices: dict[tuple[int, ...], PiecewiseAffine]
+
+    @property
+    def _first(self) -> PiecewiseAffine:
+        return next(iter(self.choices.values()))
+
+    @property
+    def edges(self) -> np.ndarray:
+        """The breakpoints every choice shares."""
+        return self._first.edges
+
+    def region(self, velocity: float) -> int:
+        """Index of the region holding ``velocity`` (see :meth:`PiecewiseAffine.region`)."""
+        return self._first.region(velocity)
+
+    def bounds(self, k: int) -> tuple[float, float]:
+        """``(lo, hi)`` of region ``k``."""
+        return self._first.bounds(k)
+
+    def select(self, region: Sequence[int]) -> PiecewiseAffine:
+        """The law acting when the plant's slots are in ``region`` (a gate held on its
+        surface, region :data:`SLIDING`, reads as its lower side: the mode then takes
+        the force that holds it, see :func:`~suspension_ctrl.hybrid.segments.
+        build_mode`)."""
+        return self.choices[tuple(0 if region[g] == SLIDING else region[g]
+                                  for g in self.gates)]
+
+    def sides(self, gate: int, region: Sequence[int], k: int) -> tuple[float, float]:
+        """The coefficients of own region ``k`` with ``gate`` below and above its
+        surface, the other gates as in ``region``."""
+        pattern = [0 if region[g] == SLIDING else region[g] for g in self.gates]
+        out = []
+        for side in (0, 1):
+            pattern[self.gates.index(gate)] = side
+            out.append(float(self.choices[tuple(pattern)].slopes[k]))
+        return out[0], out[1]
+
+    def scaled(self, coefficient: float, velocity: float) -> GatedLaw:
+        """Every choice in new units (:meth:`PiecewiseAffine.scaled`)."""
+        return GatedLaw(self.gates, {k: law.scaled(coefficient, velocity)
+                                     for k, law in self.choices.items()})
+
+    @property
+    def slopes(self) -> np.ndarray:
+        """The largest coefficient of each region over the choices (for bounds)."""
+        return np.max([law.slopes for law in self.choices.values()], axis=0)
+
+    @property
+    def max_slope(self) -> float:
+        """Largest coefficient of any choice."""
+        return float(max(law.max_slope for law in self.choices.values()))
+
+    @property
+    def jump(self) -> float:
+        """Largest :attr:`PiecewiseAffine.jump` of the choices."""
+        return float(max(law.jump for law in self.choices.values()))
+
+
+def acting_law(law: PiecewiseAffine | GatedLaw, region: Sequence[int]) -> PiecewiseAffine:
+    """The law a slot acts with when the slots are in ``region``."""
+    return law.select(region) if isinstance(law, GatedLaw) else law
 
 
 def _coefficients(name: str, value: object) -> np.ndarray:

@@ -35,9 +35,12 @@ from suspension_ctrl import validation as v
 from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.errors import ParameterError, SimulationError
 from suspension_ctrl.hybrid.dampers import (
+    SLIDING,
     Damper,
     ForceLaw,
+    GatedLaw,
     PiecewiseAffine,
+    acting_law,
 )
 from suspension_ctrl.hybrid.plants import HybridPlant, Plant, general_plant
 from suspension_ctrl.hybrid.segments import Mode, Phase, build_mode, segment, versed_sine_phases
@@ -162,6 +165,9 @@ class HybridResponse:
         Factor from the plant's normalised units to the reported ones, per output.
     flights : dict of str to TyreFlights
         For tyres in unilateral contact, each tyre's flights (empty otherwise).
+    slots : tuple of str
+        The plant's slots: its dampers, then any control law's gates
+        (``<port>_body_gate``, ``<port>_wheel_gate``) and tyres.
     """
 
     plant: str
@@ -183,6 +189,7 @@ class HybridResponse:
     switch_ports: tuple[str, ...] = ()
     phase_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     flights: dict[str, TyreFlights] = field(default_factory=dict)
+    slots: tuple[str, ...] = ()
     _time_scale: float = 1.0
     _modes: dict = field(default_factory=dict, repr=False)
     _end_theta: float = 0.0
@@ -207,6 +214,45 @@ class HybridResponse:
         """When each output's largest ``|q|`` occurs."""
         return {k: self.max_times[k] if self.maxima[k] >= -self.minima[k] else self.min_times[k]
                 for k in self.outputs}
+
+    def coefficient_switches(self, ports: Sequence[str] | None = None) -> np.ndarray:
+        """Times at which a damper's coefficient changes, in the result's time unit.
+
+        A damper's region change that leaves its coefficient as it was (a control law's
+        two factors changing sign at once, or the hybrid law's two terms trading places)
+        is not a switch; entering and leaving a sliding mode are.
+
+        Parameters
+        ----------
+        ports : sequence of str, optional
+            The damper slots to watch (default: every slot that is not a gate or a tyre).
+        """
+        names = list(self.slots)
+        gates = {p for p in names if p.endswith("_gate")}
+        watch = [names.index(p) for p in (ports if ports is not None else [
+            p for p in names if p not in gates and p not in self.flights])]
+        times = []
+        prev = None
+        for rec in self.segments:
+            coef = self._modes[(rec.phase, rec.regions)].coefficients
+            cur = None if coef is None else coef[watch]
+            if prev is not None and cur is not None and not np.array_equal(
+                    prev, cur, equal_nan=True):
+                times.append(rec.start)
+            prev = cur
+        return np.array(times) * self._time_scale
+
+    @property
+    def sliding(self) -> bool:
+        """Whether the trajectory slides on a control law's switching surface somewhere
+        (the peaks are then Filippov's solution's)."""
+        return any(self._modes[(s.phase, s.regions)].sliding for s in self.segments)
+
+    @property
+    def sliding_time(self) -> float:
+        """Time spent sliding, in the result's time unit."""
+        return sum(s.end - s.start for s in self.segments
+                   if self._modes[(s.phase, s.regions)].sliding) * self._time_scale
 
     @property
     def segment_starts(self) -> np.ndarray:
@@ -401,11 +447,14 @@ class _Run:
         key = (phase_i, region)
         if key not in self._by_index:
             laws = self.phase_laws[phase_i]
+            acting = [acting_law(law, region) for law in laws]
             ph = self.phases[phase_i]
             shared = (self.plant_key, ph.label, ph.generator, ph.u0.tobytes(), ph.uc.tobytes(),
-                      ph.us.tobytes(),
+                      ph.us.tobytes(), region if SLIDING in region else None,
                       *((float(law.slopes[k]), float(law.intercepts[k]), *law.bounds(k),
-                         law.labels[k]) for law, k in zip(laws, region, strict=True)),
+                         law.labels[k]) for law, k in zip(
+                             acting, (0 if k == SLIDING else k for k in region),
+                             strict=True)),
                       self.r if ph.generator == "sine" else None)
             mode = _MODE_CACHE.get(shared)
             if mode is None:
@@ -444,6 +493,8 @@ class _Run:
                 if ok[cand] is not False:
                     break
             else:
+                if self.can_slide(phase_i, region, port, w):
+                    return SLIDING
                 raise ChatteringError(
                     f"at theta = {self.theta:.12g} the trajectory is held on the damper"
                     f"{which}'s breakpoint v = {edges[e]:g}: neither side's dynamics leave it "
@@ -457,10 +508,34 @@ class _Run:
             return below
         if up is None and down is None:
             return above
+        if self.can_slide(phase_i, region, port, w):
+            return SLIDING
         raise ChatteringError(
             f"at theta = {self.theta:.12g} the trajectory is held on the breakpoint "
             f"v = {edges[e]:g} of the damper{which} from the start"
         )
+
+    def held_by(self, phase_i: int, gate: int) -> int | None:
+        """The damper slot whose gated law ``gate`` switches, if any."""
+        for p, law in enumerate(self.phase_laws[phase_i]):
+            if isinstance(law, GatedLaw) and gate in law.gates:
+                return p
+        return None
+
+    def can_slide(self, phase_i: int, region: tuple[int, ...], port: int,
+                  w: np.ndarray) -> bool:
+        """Whether slot ``port``, a gate neither side of whose surface the trajectory
+        leaves, is held on it by the damper it gates: Filippov's force lies between the
+        two sides' (the sliding mode's events start on their right sides)."""
+        p = self.held_by(phase_i, port)
+        if p is None:
+            return False
+        trial = tuple(SLIDING if q == port else x for q, x in enumerate(region))
+        mode = self.mode(phase_i, trial)
+        vals = mode.cw[[p, port]] @ w
+        lo, hi = mode.lo[[p, port]], mode.hi[[p, port]]
+        tol = 1e-10 * (np.abs(mode.cw[[p, port]]) @ np.abs(w) + 1e-300)
+        return bool(np.all(vals >= lo - tol) and np.all(vals <= hi + tol))
 
     def choose_all(self, phase_i: int, w: np.ndarray, vel: np.ndarray) -> tuple[int, ...]:
         """Every damper's region from ``w`` (at a phase's start: none is moving)."""
@@ -960,16 +1035,35 @@ def run_exact(plant: HybridPlant, laws: Sequence[dict[str, PiecewiseAffine]], ra
         _, port, edge = exit_hit
         moving = 1.0 if edge == mode.hi[port] else -1.0
         w = w_end
-        vel = mode.cw[:npt] @ w
-        residual = float(vel[port]) - edge
-        vel[port] = edge
-        new = tuple(run.choose(pi, region, port, w, edge, moving) if q == port else x
-                    for q, x in enumerate(region))
-        if new != region:  # (rounding can touch an edge the motion does not cross)
-            switches.append((theta, residual, port))
-        region = new
-        start_edges = [edge if q == port else _edge_at(law, float(vel[q]))
-                       for q, law in enumerate(run.phase_laws[pi])]
+        held = next(((g, p) for g, p in mode.sliding if port in (g, p)), None)
+        if held is not None:
+            # Filippov's force reached one side's c z': the gate leaves its surface to
+            # the side whose own dynamics carry it away
+            gate = held[0]
+            residual = float(mode.cw[port] @ w) - edge
+            vel = run.velocity(pi, w)
+            vel[gate] = 0.0
+            free = tuple(1 if q == gate else x for q, x in enumerate(region))
+            side = run.choose(pi, free, gate, w, 0.0, None)
+            new = tuple(side if q == gate else x for q, x in enumerate(region))
+            switches.append((theta, residual, gate))
+            region = new
+            start_edges = [0.0 if q == gate else _edge_at(law, float(vel[q]))
+                           for q, law in enumerate(run.phase_laws[pi])]
+        else:
+            vel = mode.cw[:npt] @ w
+            residual = float(vel[port]) - edge
+            vel[port] = edge
+            new = tuple(run.choose(pi, region, port, w, edge, moving) if q == port else x
+                        for q, x in enumerate(region))
+            if new != region:  # (rounding can touch an edge the motion does not cross)
+                switches.append((theta, residual, port))
+            region = new
+            start_edges = [edge if q == port else _edge_at(law, float(vel[q]))
+                           for q, law in enumerate(run.phase_laws[pi])]
+            if new[port] == SLIDING:  # the sliding mode's own events start off their edges
+                p = run.held_by(pi, port)
+                start_edges[port] = start_edges[p] = None
         # chattering, damper by damper: its switches pile up in segments of no length
         if local <= 1e-9 * max(theta, 1.0):
             tiny_run[port] += 1
@@ -1043,7 +1137,10 @@ def _settled(run: _Run, w: np.ndarray) -> bool:
 
 
 def without_null_edges(law: PiecewiseAffine) -> PiecewiseAffine:
-    """A law that exerts no force at all as one region (its breakpoints switch nothing)."""
+    """A law that exerts no force at all as one region (its breakpoints switch nothing);
+    a gated law keeps its edges."""
+    if not isinstance(law, PiecewiseAffine):
+        return law
     if law.edges.size and not np.any(law.slopes) and not np.any(law.intercepts):
         return PiecewiseAffine(np.zeros(0), np.zeros(1), np.zeros(1), ("undamped",))
     return law
@@ -1170,6 +1267,6 @@ def build_response(plant: HybridPlant, run: _Run, segs, switches, phases, r, tim
         modes=tuple(f"{s.phase}: {s.label}" for s in segs),
         maxima=d(hi), minima=d(lo), max_times=d(tmax, False), min_times=d(tmin, False),
         primary=d(prim), residual=d(resid), settle_bound=d(run.settle_bound),
-        time_unit=time_unit, scales=dict(scales), flights=flights,
+        time_unit=time_unit, scales=dict(scales), flights=flights, slots=plant.ports,
         _time_scale=time_scale, _modes=dict(run.modes), _end_theta=run.end,
     )

@@ -444,8 +444,8 @@ def check_energy(plant: HybridPlant, tol: float = 1e-8) -> None:
             f"(P A + A^T P has the eigenvalue {top / size:.3g} relative to |P| |A|); it "
             "does not bound the motion after the bump")
     for j, name in enumerate(plant.ports):
-        if j in plant.contact_ports:
-            continue
+        if j in plant.contact_ports or not np.any(plant.bf[:, j]):
+            continue  # a tyre's slot, or a gate that exerts no force
         col = p @ plant.bf[:, j]
         row = plant.g[j]
         mu = -float(col @ row) / max(float(row @ row), 1e-300)

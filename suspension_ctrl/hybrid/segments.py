@@ -218,6 +218,12 @@ class Mode:
         Whether the input generator runs in this mode.
     rate : float
         The largest magnitude of the augmented generator's eigenvalues [1/theta].
+    sliding : tuple of (int, int)
+        ``(gate, slot)`` for each gate held on its surface by a damper slot's force
+        (Filippov's solution); the two slots' rows are then the events that end it.
+    coefficients : ndarray
+        ``(P,)``: each slot's coefficient in this mode (``nan`` for a slot whose force
+        holds a gate: its coefficient varies).
     """
 
     phase: str
@@ -234,6 +240,8 @@ class Mode:
     m_norm: float = 1.0
     rotating: bool = True
     rate: float = 0.0
+    sliding: tuple[tuple[int, int], ...] = ()
+    coefficients: np.ndarray | None = None
 
     @property
     def n_ports(self) -> int:
@@ -254,18 +262,35 @@ def active_regions(plant: HybridPlant, region: tuple[int, ...]) -> tuple[int, ..
 def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine],
                region: tuple[int, ...], ratio: float) -> Mode:
     """Matrices of ``plant`` in ``phase`` with slot ``p`` in region ``region[p]`` of
-    ``laws[p]``.
+    ``laws[p]`` (of the choice its gates' regions select, for a
+    :class:`~suspension_ctrl.hybrid.dampers.GatedLaw`).
 
     A tyre whose gate (:class:`~suspension_ctrl.hybrid.plants.TyreContact`) is in its
     lower region is clear of the road: its force slot then acts with its flight piece
     (region 0) whatever its own region, which still bounds the slot's variable (its
     events are those of its own region).
     """
+    from suspension_ctrl.errors import ParameterError
+    from suspension_ctrl.hybrid.dampers import SLIDING, GatedLaw, acting_law
+
     n = plant.n
     nport = plant.n_ports
-    acting = active_regions(plant, region)
+    held = {}  # a gate held on its surface -> the damper slot that holds it
+    for p, law in enumerate(laws):
+        if isinstance(law, GatedLaw):
+            on = [g for g in law.gates if region[g] == SLIDING]
+            if len(on) > 1:
+                raise ParameterError(f"slot {plant.ports[p]!r}: sliding on two switching "
+                                     "surfaces at once is not solved")
+            if on:
+                held[on[0]] = (p, law)
+    gated = list(laws)
+    laws = [acting_law(law, region) for law in laws]
+    acting = tuple(0 if k == SLIDING else k for k in active_regions(plant, region))
     s = np.array([float(law.slopes[k]) for law, k in zip(laws, acting, strict=True)])
     b = np.array([float(law.intercepts[k]) for law, k in zip(laws, acting, strict=True)])
+    for p, _ in held.values():
+        s[p], b[p] = 0.0, 0.0  # its force is the one that holds the gate (below)
     r = ratio
     bfs = plant.bf * s[None, :]
     cfs = plant.cf * s[None, :]
@@ -295,9 +320,35 @@ def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine]
     rows[nport:, n + 2] = dk @ u0 + plant.cf @ b
     if plant.offset is not None:
         rows[nport:, n + 2] += plant.offset
-    bounds = [law.bounds(k) for law, k in zip(laws, region, strict=True)]
+    bounds = [law.bounds(0 if k == SLIDING else k)
+              for law, k in zip(laws, region, strict=True)]
     lo = np.array([x[0] for x in bounds])
     hi = np.array([x[1] for x in bounds])
+    sliding = []
+    for g, (p, _) in held.items():
+        # Filippov: the force f_p = K w that keeps the gate's variable s = R_g w at zero,
+        # s' = R_g (m w + e_p f_p) = 0; it lies between the two sides' c z' as long as
+        # f_p - c_lo z' and f_p - c_hi z' keep their signs: those are the mode's events
+        e_p = np.zeros(n + 3)
+        e_p[:n] = plant.bf[:, p]
+        lever = float(rows[g] @ e_p)
+        if lever == 0.0:
+            raise ParameterError(f"slot {plant.ports[p]!r} cannot hold {plant.ports[g]!r} "
+                                 "on its surface (its force does not move it)")
+        gain = -(rows[g] @ m) / lever
+        m = m + np.outer(e_p, gain)
+        rows[nport:] += np.outer(plant.cf[:, p], gain)
+        k = region[p]
+        c_lo, c_hi = sorted(gated[p].sides(g, region, k))
+        rate = rows[p].copy()
+        rows[p] = gain - c_lo * rate
+        rows[g] = gain - c_hi * rate
+        if k == 1:  # extension: c_lo z' <= f <= c_hi z'
+            lo[p], hi[p], lo[g], hi[g] = 0.0, np.inf, -np.inf, 0.0
+        else:
+            lo[p], hi[p], lo[g], hi[g] = -np.inf, 0.0, 0.0, np.inf
+        sliding.append((g, p))
+    ak = m[:n, :n]
     lam, vec, cond, vinv, damped, freqs = _eigen(ak)
     modal = None
     if phase.generator != "ramp" and np.isfinite(cond) and cond < _EIG_CONDITION_LIMIT:
@@ -310,14 +361,20 @@ def build_mode(plant: HybridPlant, phase: Phase, laws: Sequence[PiecewiseAffine]
     if nport == 1:
         label = laws[0].labels[acting[0]]
     else:
-        label = ", ".join(f"{name}: {law.labels[k]}"
-                          for name, law, k in zip(plant.ports, laws, acting, strict=True))
+        holders = {q: plant.ports[g] for g, (q, _) in held.items()}
+        label = ", ".join(
+            f"{name}: " + ("held at zero" if j == SLIDING else
+                           f"holds {holders[p]} (Filippov)" if p in holders else
+                           law.labels[k])
+            for p, (name, law, k, j) in enumerate(zip(plant.ports, laws, acting, region,
+                                                      strict=True)))
     # the eigenvalues of the augmented generator: those of A_k and the input generator's
     # (+-i r while the bump turns it, else 0)
     rate = max(float(np.max(np.abs(lam), initial=0.0)), r if phase.rotating else 0.0)
     return Mode(phase.label, tuple(region), label, lo, hi, m, rows, modal, damped, freqs,
                 np.linalg.norm(rows[:nport], axis=1), max(float(np.linalg.norm(m, 2)), 1.0),
-                phase.rotating, rate)
+                phase.rotating, rate, tuple(sliding),
+                np.where([p in {q for _, q in sliding} for p in range(nport)], np.nan, s))
 
 
 def _shift_condition(shift: np.ndarray, r: float, lam: np.ndarray, cond: float) -> float:

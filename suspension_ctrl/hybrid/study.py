@@ -25,6 +25,7 @@ from suspension_ctrl import sweep
 from suspension_ctrl import validation as v
 from suspension_ctrl.constants import TWO_PI
 from suspension_ctrl.errors import ParameterError
+from suspension_ctrl.hybrid.control import gate_law
 from suspension_ctrl.hybrid.dampers import (
     Damper,
     ForceLaw,
@@ -103,6 +104,60 @@ def _port_dampers(model: Model, dampers: object) -> list[Damper]:
             raise ParameterError(f"`dampers`: port {p.name!r}: not a damper description, "
                                  f"got {dmp!r}")
     return chosen
+
+
+def _with_gates(cp, plant, model: Model, chosen: list) -> tuple[object, dict]:
+    """``plant`` with a gate slot for each signal a control law measures, and for each
+    controlled port (by index) its gates ``[(slot, signal), ...]``.
+
+    A gate's variable is the measured velocity over ``frequency hb`` (the sprung end's
+    velocity from the port's :attr:`~suspension_ctrl.models.contract.DamperPort.
+    sprung_velocity`, the unsprung end's that minus ``z'``); it exerts no force.
+    """
+    import dataclasses
+
+    from suspension_ctrl.hybrid.control import OnOffLaw
+
+    wanted = [(i, dmp) for i, dmp in enumerate(chosen) if isinstance(dmp, OnOffLaw)]
+    if not wanted:
+        return plant, {}
+    wref = cp.frequency
+    t = np.asarray(cp.balance, float)
+    k = model.n_road_inputs
+    su = np.array([wref if r.signal == "velocity" else 1.0 for r in model.inputs])
+    rows, hrows, names, wheels, gates = [], [], [], [], {}
+    for i, law in wanted:
+        port = model.dampers[i]
+        if port.sprung_velocity is None:
+            raise ParameterError(
+                f"`dampers`: port {port.name!r} of {model.name!r} does not give its sprung "
+                f"end's velocity (DamperPort.sprung_velocity); the {law.kind} law cannot "
+                "measure it")
+        cr, dr = port.sprung_velocity
+        if np.any(dr[k:]):
+            raise ParameterError(f"`dampers`: port {port.name!r}: its sprung end's velocity "
+                                 "depends on a damper force (an algebraic loop)")
+        if "wheel" in law.signals and not model.tyres:
+            raise ParameterError(
+                f"`dampers`: the {law.kind} law measures the wheel, and {model.name!r} has "
+                "none (on the SDOF the base moves with the road: groundhook is not "
+                "defined)")
+        gates[i] = []
+        for signal in law.signals:
+            c_row = cr if signal == "body" else cr - port.c[1]
+            d_row = dr[:k] if signal == "body" else dr[:k] - port.d[1][:k]
+            gates[i].append((plant.n_ports + len(rows), signal))
+            rows.append(c_row * t / wref)
+            hrows.append(d_row * su / wref)
+            names.append(f"{port.name}_{signal}_gate")
+            wheels.append(port.wheel)
+    nslot = len(rows)
+    plant = dataclasses.replace(
+        plant, bf=np.hstack([plant.bf, np.zeros((plant.n, nslot))]),
+        g=np.vstack([plant.g, np.array(rows)]), h=np.vstack([plant.h, np.array(hrows)]),
+        cf=np.hstack([plant.cf, np.zeros((plant.c.shape[0], nslot))]),
+        ports=(*plant.ports, *names), port_wheels=(*plant.port_wheels, *wheels))
+    return plant, gates
 
 
 def _energy(model: Model, plant) -> np.ndarray:
@@ -265,6 +320,7 @@ class _Prepared:
         rows = [plant.outputs.index(q) for q in names]  # the order of the names
         plant = dataclasses.replace(plant, c=plant.c[rows], d=plant.d[rows],
                                     cf=plant.cf[rows], outputs=names)
+        plant, self.gates = _with_gates(cp, plant, mdl, self.chosen)
         self.force_law = any(isinstance(dmp, ForceLaw) for dmp in self.chosen)
         if self.force_law:
             if contact == "unilateral":
@@ -288,9 +344,11 @@ class _Prepared:
             return hit
         cp, wref, c0 = self.cp, self.cp.frequency, self.cp.coefficient
         laws = []
-        for port, dmp in zip(self.mdl.dampers, self.chosen, strict=True):
+        for i, (port, dmp) in enumerate(zip(self.mdl.dampers, self.chosen, strict=True)):
+            raw = (dmp.gated(tuple(g for g, _ in self.gates[i])) if i in self.gates
+                   else dmp.characteristic())
             char = {key: without_null_edges(law.scaled(c0, wref * hb))
-                    for key, law in dmp.characteristic().items()}
+                    for key, law in raw.items()}
             top = max(float(np.max(law.slopes)) for law in char.values())
             if np.any([np.any(law.slopes < 0) for law in char.values()]):
                 raise ParameterError(f"damper {port.name!r}: coefficients must be >= 0")
@@ -300,6 +358,8 @@ class _Prepared:
                     f"{2.0 * MAX_DAMPING_RATIO * c0:.6g} N s/m are supported with this "
                     f"model, got {top * c0:.6g}")
             laws.append(char)
+        for i in sorted(self.gates):
+            laws += [gate_law(signal) for _, signal in self.gates[i]]
         scales = cp.scales(hb)
         plant = self.plant
         if self.contact == "unilateral":

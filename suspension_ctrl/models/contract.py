@@ -86,6 +86,12 @@ class DamperPort:
     coefficient : float
         The linear coefficient ``c`` [N s/m] included in the model's matrices
         (``f = c z'``), >= 0.
+    sprung_velocity : tuple of ndarray, optional
+        ``(c_row, d_row)``, shapes ``(n,)`` and ``(m,)``: the absolute vertical velocity
+        [m/s] of the damper's sprung (body) end as ``c_row x + d_row u``; its unsprung end
+        moves at that velocity minus ``z'``. What a semi-active law measures (skyhook's
+        body velocity, groundhook's wheel velocity); ``None`` when the model does not
+        say.
     """
 
     name: str
@@ -94,10 +100,15 @@ class DamperPort:
     c: np.ndarray
     d: np.ndarray
     coefficient: float = 0.0
+    sprung_velocity: tuple[np.ndarray, np.ndarray] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "c", np.atleast_2d(np.asarray(self.c, float)))
         object.__setattr__(self, "d", np.atleast_2d(np.asarray(self.d, float)))
+        if self.sprung_velocity is not None:
+            cr, dr = self.sprung_velocity
+            object.__setattr__(self, "sprung_velocity", (np.asarray(cr, float).ravel(),
+                                                         np.asarray(dr, float).ravel()))
         coef = float(self.coefficient)
         if not np.isfinite(coef) or coef < 0:
             raise ParameterError(
@@ -294,6 +305,13 @@ class Model:
                     f"{port.c.shape} and {port.d.shape}")
             if not 0 <= port.wheel < len(pos):
                 raise ParameterError(f"damper {port.name!r}: wheel {port.wheel} does not exist")
+            if port.sprung_velocity is not None and (
+                    port.sprung_velocity[0].shape != (n,)
+                    or port.sprung_velocity[1].shape != (m,)
+                    or not all(np.all(np.isfinite(r)) for r in port.sprung_velocity)):
+                raise ParameterError(
+                    f"damper {port.name!r}: its sprung end's velocity rows must be finite "
+                    f"with shapes ({n},) and ({m},)")
         _unique("dampers", tuple(p.name for p in dampers))
         tyres = tuple(self.tyres)
         for tyre in tyres:

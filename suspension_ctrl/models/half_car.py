@@ -389,9 +389,12 @@ class HalfCar:
             row = c[HC_OUTPUTS.index(f"{label}_travel")]
             rate = np.zeros(8)
             rate[_VEL] = row[_POS]
+            body = np.zeros(8)  # the body point above the axle: the travel's body part
+            body[_VEL[:2]] = row[_POS[:2]]
             ports.append(DamperPort(label, wheel=k, force=nroad + k, c=np.vstack([row, rate]),
                                     d=np.zeros((2, nroad + 2)),
-                                    coefficient=axle.suspension_damping))
+                                    coefficient=axle.suspension_damping,
+                                    sprung_velocity=(body, np.zeros(nroad + 2))))
         inputs = (RoadInput(0, "displacement"), RoadInput(1, "displacement"),
                   *(RoadInput(k, "velocity") for k in rated))
         # with tyre damping the bare dynamics conserve no quadratic form for the hybrid

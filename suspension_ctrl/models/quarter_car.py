@@ -313,7 +313,8 @@ class QuarterCar:
         port = DamperPort(
             "suspension", wheel=0, force=m - 1,
             c=np.array([[1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, -1.0]]), d=np.zeros((2, m)),
-            coefficient=self.suspension_damping)
+            coefficient=self.suspension_damping,
+            sprung_velocity=(np.array([0.0, 1.0, 0.0, 0.0]), np.zeros(m)))
         params = {"type": "quarter-car", "sprung_mass": ms, "unsprung_mass": mu,
                   "suspension_stiffness": self.suspension_stiffness,
                   "suspension_damping": self.suspension_damping,

@@ -134,7 +134,8 @@ class SDOF:
         cm = np.array([[-k / m, -c / m], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
         d = np.array([[k / m, c / m, -1.0 / m], [0.0, 0.0, 0.0], [-1.0, 0.0, 0.0],
                       [0.0, -1.0, 0.0]])
-        port = DamperPort("suspension", wheel=0, force=2, c=cm[2:], d=d[2:], coefficient=c)
+        port = DamperPort("suspension", wheel=0, force=2, c=cm[2:], d=d[2:], coefficient=c,
+                          sprung_velocity=(np.array([0.0, 1.0]), np.zeros(3)))
         return Model(a, b, cm, d,
                      inputs=(RoadInput(0, "displacement"), RoadInput(0, "velocity")),
                      outputs=MODEL_OUTPUTS, units=("m/s^2", "m", "m", "m/s"),
