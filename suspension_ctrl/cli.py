@@ -30,6 +30,14 @@ bi-state dampers (SDOF or quarter car): ``zeta`` is the rebound damping ratio
 ``suspension-ctrl limit --ratio R --rattle D --format json`` prints
 ``{"ratio", "rattle", "min_peak_acceleration"}``: the least peak acceleration (over
 ``wn^2 hb``) that any force between base and mass can achieve with ``|z| <= D hb``.
+``suspension-ctrl limit --semi-active --ratio R --rattle D --zeta-min A --zeta-max B
+--format json`` prints ``{"ratio", "rattle", "zeta_min", "zeta_max",
+"min_peak_acceleration", "upper_bound", "lower_bound"}`` (over ``wn^2 hb``): the SDOF
+keeps its spring and the damper's ratio ``zeta(t)`` may be any history in ``[A, B]``
+(:mod:`suspension_ctrl.analysis.semi_active`); ``min_peak_acceleration`` is the
+``upper_bound``, an exactly simulated history keeping ``|z| <= D hb``, and
+``lower_bound`` the grid-converged mixed-integer programme's. ``--zeta-min`` and
+``--zeta-max`` are refused without ``--semi-active``.
 
 ``suspension-ctrl fit-damper RIG.csv [RIG2.csv ...] [--regions-per-side N] --format json``
 fits one continuous piece-wise linear damper to rig records (CSV: ``time`` [s],
@@ -416,6 +424,13 @@ def _build_parser() -> _Parser:
                     help="frequency ratio w/wn = tn/tp of the bump")
     lm.add_argument("--rattle", type=float, required=True,
                     help="rattle space: largest |z| allowed, over the bump height hb")
+    lm.add_argument("--semi-active", action="store_true",
+                    help="the semi-active bound: the SDOF's spring kept, damping ratio "
+                         "zeta(t) anywhere in [--zeta-min, --zeta-max]")
+    lm.add_argument("--zeta-min", type=float, default=None,
+                    help="least damping ratio of the semi-active damper (with --semi-active)")
+    lm.add_argument("--zeta-max", type=float, default=None,
+                    help="largest damping ratio of the semi-active damper (with --semi-active)")
     lm.add_argument("--format", default="json", choices=["json", "table", "csv"],
                     help="output format: json (default), table or csv")
     return parser
@@ -628,10 +643,29 @@ def _limit_rows(args: argparse.Namespace) -> dict[str, Any]:
 
     _check("--ratio", np.array([args.ratio]), lambda a: a > 0, "> 0")
     _check("--rattle", np.array([args.rattle]), lambda a: a > 0, "> 0")
+    if args.semi_active:
+        return _semi_active_row(args)
+    for opt, val in (("--zeta-min", args.zeta_min), ("--zeta-max", args.zeta_max)):
+        if val is not None:
+            raise ParameterError(f"`{opt}`: only with --semi-active, got {val:g}")
     value = normalised_limit(args.ratio, args.rattle)
     value = getattr(value, "min_peak_acceleration", value)
     return {"ratio": float(args.ratio), "rattle": float(args.rattle),
             "min_peak_acceleration": float(value)}
+
+
+def _semi_active_row(args: argparse.Namespace) -> dict[str, Any]:
+    """``limit --semi-active``: the bracket of the semi-active SDOF's limit."""
+    from suspension_ctrl.analysis.semi_active import semi_active_limit
+
+    for opt, val in (("--zeta-min", args.zeta_min), ("--zeta-max", args.zeta_max)):
+        if val is None:
+            raise ParameterError(f"`{opt}`: required with --semi-active")
+        _check(opt, np.array([val]), lambda a: a >= 0, ">= 0")
+    if args.zeta_min > args.zeta_max:
+        raise ParameterError(f"`--zeta-min`: must be <= --zeta-max = {args.zeta_max:g}, got "
+                             f"{args.zeta_min:g}")
+    return semi_active_limit(args.ratio, args.rattle, args.zeta_min, args.zeta_max).to_dict()
 
 
 def _check(name: str, arr: np.ndarray, ok, rule: str) -> None:

@@ -23,41 +23,55 @@ Method
   bump and ``n`` after it, up to the horizon ``T = tp + 2 pi`` (one natural period after
   the bump). The unknowns are the rattle ``z_k`` and its rate ``w_k = z'_k`` at the nodes
   and, on each interval, the damper force at its two ends; the force is linear in time
-  across the interval (so the dynamics of the interval are integrated exactly: the
-  matrix exponential of the oscillator augmented by the force's and the base's
-  generators). The semi-active set is imposed on each end value ``g`` against the node's
-  ``w``: ``g`` between ``2 zeta_min w`` and ``2 zeta_max w``, the side chosen by one binary
-  per node (the sign of ``w``, big-M constraints with ``M = 2 (zeta_max - zeta_min) W``,
-  ``W`` a velocity bound that is checked to be inactive at the optimum). ``|z_k| <= D``
-  and ``A >= |z_k + g|`` hold at the nodes (both one-sided values of the force). The
-  grid has ``n = 16, 32, 64, ...`` until the optimum changes by less than ``tol``
-  relative. **This is not a rigorous relaxation**: the force being linear within an
-  interval is a discretisation (error ``O(h^2)``), and the constraints hold at the nodes
-  only (which lowers the value). The reported ``lower_bound`` is the finest grid's
-  MILP dual bound minus the change from the previous grid (an allowance for the
-  remaining discretisation error, about three times it for second-order convergence);
-  it is a *grid-converged estimate* of a lower bound, not a proof. Also it covers
-  ``t <= T`` only: after the horizon nothing is imposed (which can only lower it).
+  across the interval, so each interval's dynamics are integrated exactly (the matrix
+  exponential of the oscillator augmented by the force's and the base's generators).
+  The semi-active set is imposed on each end value ``g`` against its node's ``w``: ``g``
+  between ``2 zeta_min w`` and ``2 zeta_max w``, the side chosen by one binary per node
+  (the sign of ``w``; big-M constraints with ``M = 2 (zeta_max - zeta_min) W``, ``W`` a
+  bound on ``|w|`` that is doubled whenever the optimum comes within 10 % of it).
+  ``|z_k| <= D`` and ``A >= |z_k + g|`` hold at the nodes (both one-sided values of the
+  force). With ``zeta_min = zeta_max`` there are no binaries (an LP). The grid is
+  refined, ``n = 16, 32, 64, ...``, until the optimum changes by less than ``tol``
+  relative. The coarsest grid (``n = 16``) is searched over all sign patterns; on the
+  finer ones the sign of ``z'`` is fixed to the previous grid's away from its sign
+  changes (the binaries stay free within one coarse interval of each change; all are
+  freed again if that is infeasible) and ``W`` is set to twice the previous grid's
+  ``max |w|``.
+
+  **This is not a rigorous relaxation**, for three reasons: the force being linear
+  within an interval is a discretisation (error ``O(h^2)``); the finer grids search only
+  near the coarse grid's sign pattern; and ``W`` is found adaptively. (Imposing the
+  constraints only at the nodes, and nothing after ``T``, can only lower the value.) The
+  reported ``lower_bound`` is the finest grid's MILP dual bound minus the change of the
+  optimum from the previous grid, an allowance for the remaining discretisation error
+  (about three times it for second-order convergence): a *grid-converged estimate* of a
+  lower bound, not a proof.
 * **Upper bound** (:attr:`SemiActiveLimit.upper_bound`): feasible histories simulated
-  *exactly*, the best one kept. Candidates: the MILP's damping-ratio history
-  ``zeta = g / (2 w)`` at the nodes, linearly interpolated and held piecewise constant on
-  ``4`` sub-intervals of each interval (``zeta_max`` after the horizon); the same from
-  MILPs solved with the rattle space tightened by the excess of a previous candidate;
-  every linear damper of a grid in ``[zeta_min, zeta_max]``; and the switched damper
-  (``zeta_min`` on the bump, ``zeta_max`` after). Each piece of a piecewise-constant
-  history is a linear ODE solved by the matrix exponential of the augmented generator
-  (oscillator, ``cos``, ``sin`` of the base); the peaks of ``|z|`` and ``|x''|`` are
-  found at the pieces' ends (one-sided, as ``x''`` jumps with ``zeta``) and at the zeros
-  of their derivatives (sampled, refined by Brent's method on the exact solution). After
-  the last piece the free decay with ``zeta_max`` obeys ``q'' + 2 zeta q' + q = 0`` for
-  ``q = z`` and ``q = x''``, so ``q^2 + q'^2`` never increases: it is followed until
-  ``sqrt(q^2 + q'^2)`` is below the running peak, which certifies the peak over all
-  ``t >= 0``. A history counts only if its exact peak ``|z|`` is ``<= D (1 + 1e-9)``.
-* **Infeasibility**: if the MILP on the finest grid tried (``n = 128`` with the
-  rattle relaxed by the O(h^2) allowance) has no solution, no admissible history keeps
-  ``|z| <= D``, and :class:`~suspension_ctrl.errors.ParameterError` is raised. This is
-  decided on a grid too (more damping does not always mean less rattle, so no single
-  damper decides it).
+  *exactly*, the best one kept. Candidates: (i) on each MILP grid, a piecewise-constant
+  ``zeta`` tracking the MILP's acceleration (``8`` pieces per interval; on each piece
+  the constant ``zeta`` in range that makes the exact ``x''`` at its mid-point equal the
+  MILP's, found by Brent's method on the exact solution from the exact state, so errors
+  do not accumulate), ``zeta_max`` after the horizon; if its exact rattle exceeds ``D``
+  the MILP is solved again with ``D`` tightened by 1.5 times the excess (up to four
+  times); (ii) every linear damper of a grid of 41 ratios in ``[zeta_min, zeta_max]``
+  (closed form, :func:`~suspension_ctrl.engine.closed_form.normalised_peaks`); (iii) the
+  switched damper (``zeta_min`` on the bump, ``zeta_max`` after). A piecewise-constant
+  history is simulated by :func:`simulate_history`: each piece is a linear ODE solved by
+  the matrix exponential of the augmented generator (oscillator, ``cos`` and ``sin`` of
+  the base); the peaks of ``|z|`` and ``|x''|`` are taken at the pieces' ends (one-sided,
+  as ``x''`` jumps with ``zeta``) and at the zeros of their derivatives (sign changes on
+  a few samples per piece, refined by Brent's method on the exact solution). After the
+  last piece the free decay with ``zeta_max`` obeys ``q'' + 2 zeta q' + q = 0`` for
+  ``q = z`` and ``q = x''``, so ``q^2 + q'^2`` never increases: the decay is followed
+  until ``sqrt(q^2 + q'^2)`` is below the running peak, which certifies the peaks over
+  all ``t >= 0``. A history counts only if its exact peak ``|z|`` is ``<= D (1 + 1e-9)``.
+  The upper bound is rigorous (up to round-off and to a derivative zero pair missed
+  between two samples of a piece, which the pieces' shortness makes implausible).
+* **Infeasibility**: if the MILP is infeasible on the grids ``n = 16, 32, 64`` (all sign
+  patterns searched), no admissible history is taken to keep ``|z| <= D``, and
+  :class:`~suspension_ctrl.errors.ParameterError` is raised. This is decided on a grid
+  too, so within ``O(h^2)`` of the feasibility boundary it can err either way (more
+  damping does not always mean less rattle, so no single damper decides it).
 """
 
 from __future__ import annotations
@@ -65,7 +79,6 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -73,7 +86,7 @@ from suspension_ctrl import validation as v
 from suspension_ctrl.engine import closed_form
 from suspension_ctrl.errors import ParameterError, SimulationError
 
-__all__ = ["SemiActiveLimit", "simulate_history", "semi_active_limit"]
+__all__ = ["HistoryPeaks", "SemiActiveLimit", "semi_active_limit", "simulate_history"]
 
 #: Sub-intervals of each MILP interval on which the upper bound's ``zeta`` is constant.
 _SUB = 8
@@ -85,7 +98,7 @@ _FIRST_N = 16
 #: Grids up to this many intervals per phase are searched over all signs of ``z'``.
 _GLOBAL_N = 16
 #: Free signs within this many coarse intervals of a sign change of the coarse ``z'``.
-_SIGN_WINDOW = 2
+_SIGN_WINDOW = 1
 _MAX_N = 256
 
 
@@ -288,7 +301,8 @@ def simulate_history(ratio: float, time: np.ndarray, zeta: np.ndarray,
             for j in np.nonzero(np.sign(der[:-1]) * np.sign(der[1:]) < 0)[0]:
                 s0, s1 = j * dt / samples, (j + 1) * dt / samples
 
-                def f(s: float, s_start: float = s0, j0: int = j) -> float:
+                def f(s: float, s_start: float = s0, j0: int = j,
+                      dc: np.ndarray = dc) -> float:
                     return float(dc @ expm(mat * (s - s_start)) @ xs[j0])
 
                 s_star = brentq(f, s0, s1, xtol=1e-14, rtol=1e-13)
@@ -465,7 +479,7 @@ def _solve_milp(r: float, d: float, zmin: float, zmax: float, grid: _Grid,
 
     res = milp(c, constraints=LinearConstraint(a_mat, lo, hi), integrality=integrality,
                bounds=Bounds(lb, ub),
-               options={"time_limit": time_limit, "mip_rel_gap": 1e-7, "disp": False})
+               options={"time_limit": time_limit, "mip_rel_gap": 1e-6, "disp": False})
     if res.x is None:
         if res.status == 2 or "infeasible" in str(res.message).lower():
             return None
@@ -680,7 +694,7 @@ def semi_active_limit(ratio: float, rattle: float, zeta_min: float, zeta_max: fl
         if sol is None:
             infeasible_grids += 1
             history.append((n, math.inf, math.inf))
-            if infeasible_grids >= 4 or 2 * n > max_n:
+            if infeasible_grids >= 3 or 2 * n > max_n:
                 raise ParameterError(
                     f"`rattle`: no damping history in [zeta_min, zeta_max] = [{zmin:g}, "
                     f"{zmax:g}] keeps |z| <= {d:g} hb at ratio {r:g} (the MILP is infeasible "
@@ -714,6 +728,7 @@ def semi_active_limit(ratio: float, rattle: float, zeta_min: float, zeta_max: fl
         n *= 2
         if n > _GLOBAL_N:
             signs = _sign_pattern(sol, grid, _grid(r, n, tail))
+            w_max = min(w_max, max(2.0 * float(np.max(np.abs(sol.w))), 1e-3))
     if math.isnan(lower):
         lower = history[-1][2]
     if best is None:
