@@ -511,34 +511,6 @@ def _sign_pattern(sol: _MilpSolution, coarse: _Grid, fine: _Grid) -> np.ndarray:
     return out
 
 
-def _milp_history(sol: _MilpSolution, grid: _Grid, zmin: float,
-                  zmax: float) -> tuple[np.ndarray, np.ndarray]:
-    """Piecewise-constant ``zeta`` (``_SUB`` pieces per interval) from a MILP solution."""
-    w = sol.w
-    scale = max(float(np.max(np.abs(w))), 1e-300)
-    small = 1e-6 * scale
-
-    def ratio(g: np.ndarray, wk: np.ndarray) -> np.ndarray:
-        out = np.full(g.shape, np.nan)
-        ok = np.abs(wk) > small
-        out[ok] = g[ok] / (2.0 * wk[ok])
-        return np.clip(out, zmin, zmax)
-
-    zs = ratio(sol.g_start, w[:-1])
-    ze = ratio(sol.g_end, w[1:])
-    zs = np.where(np.isnan(zs), ze, zs)
-    ze = np.where(np.isnan(ze), zs, ze)
-    # intervals where neither end defines zeta: the previous interval's (zeta_max first)
-    for k in range(zs.size):
-        if np.isnan(zs[k]):
-            zs[k] = ze[k] = ze[k - 1] if k else zmax
-    f = (np.arange(_SUB) + 0.5) / _SUB
-    zeta = (zs[:, None] * (1.0 - f) + ze[:, None] * f).ravel()
-    t = grid.nodes
-    sub = (t[:-1, None] + np.diff(t)[:, None] * (np.arange(_SUB) / _SUB)).ravel()
-    return np.append(sub, t[-1]), np.clip(zeta, zmin, zmax)
-
-
 def _track(r: float, sol: _MilpSolution, grid: _Grid, zmin: float, zmax: float,
            sub: int) -> tuple[np.ndarray, np.ndarray]:
     """Piecewise-constant ``zeta`` whose exact response tracks the MILP's acceleration.
