@@ -30,6 +30,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_half_car.py
 	$(PY) benchmarks/bench_scale.py
 	$(PY) benchmarks/bench_contact.py
+	$(PY) benchmarks/bench_random_road.py
 
 emit: $(STAMP)
 	$(PY) -m symbolic.emit

@@ -39,6 +39,13 @@ keeps its spring and the damper's ratio ``zeta(t)`` may be any history in ``[A, 
 ``lower_bound`` the grid-converged mixed-integer programme's. ``--zeta-min`` and
 ``--zeta-max`` are refused without ``--semi-active``.
 
+``suspension-ctrl control --law skyhook|groundhook|hybrid --model MODEL.json --bump
+versed-sine:LENGTH:HEIGHT --speed LIST --damping-min CMIN --damping-max CMAX [--gain G]
+--format json`` replaces every damper of the model by the on-off law
+(:mod:`suspension_ctrl.hybrid.control`) and prints the rows of ``peaks --model`` plus
+``"law"``, ``"switches"``, ``"switches_on_bump"`` and ``"sliding"`` (Filippov's solution
+where the trajectory slides on a switching surface).
+
 ``suspension-ctrl fit-damper RIG.csv [RIG2.csv ...] [--regions-per-side N] --format json``
 fits one continuous piece-wise linear damper to rig records (CSV: ``time`` [s],
 ``displacement`` [mm], ``force`` [N] by default; ``--columns time=t,...``,
@@ -326,6 +333,26 @@ def _build_parser() -> _Parser:
     pk.add_argument("--format", default="table", choices=["json", "table", "csv"],
                     help="output format: table, csv or json")
     _parallel_options(pk)
+
+    ct = sub.add_parser("control", help="exact peaks of a model whose dampers follow a "
+                        "semi-active control law, over a bump at given speeds")
+    ct.add_argument("--law", required=True, choices=list(CONTROL_LAWS),
+                    help="on-off law: skyhook (c_max when x' z' > 0), groundhook (c_max when "
+                    "-xu' z' > 0) or hybrid (--gain G: G c_sky + (1 - G) c_ground)")
+    ct.add_argument("--model", required=True, metavar="MODEL.json",
+                    help="the vehicle (SI); its dampers are replaced by the law, on every axle")
+    ct.add_argument("--bump", required=True,
+                    help="versed-sine:LENGTH:HEIGHT or trapezoid:LENGTH:HEIGHT[:TOP] [m]")
+    ct.add_argument("--speed", required=True, help="speeds [m/s]: a,b,c or start:stop:n")
+    ct.add_argument("--damping-min", required=True, type=float, metavar="CMIN",
+                    help="least damping coefficient c_min [N s/m]")
+    ct.add_argument("--damping-max", required=True, type=float, metavar="CMAX",
+                    help="largest damping coefficient c_max [N s/m]")
+    ct.add_argument("--gain", type=float, default=None,
+                    help="hybrid: the weight of skyhook G in [0, 1] (default 0.5)")
+    ct.add_argument("--format", default="json", choices=["json", "table", "csv"],
+                    help="output format: json (default), table or csv")
+    _parallel_options(ct)
 
     rr = sub.add_parser("random-road", help="exact r.m.s. responses of a linear model on an "
                         "ISO 8608 random road")
@@ -732,6 +759,62 @@ def _model_peaks_rows(args: argparse.Namespace, executor: object) -> Rows:
     return _status_rows(out, speeds.size)
 
 
+#: Control laws of ``control --law``.
+CONTROL_LAWS = ("skyhook", "groundhook", "hybrid")
+
+
+def _control_rows(args: argparse.Namespace, executor: object) -> Rows:
+    """``control``: the exact peaks of the model with its dampers under the law, per speed,
+    with ``law``, ``switches``, ``switches_on_bump`` and ``sliding``."""
+    from suspension_ctrl.files import load_model
+    from suspension_ctrl.hybrid.control import OnOffLaw
+    from suspension_ctrl.hybrid.study import control_peaks_sweep
+    from suspension_ctrl.roads.profiles import parse_bump
+
+    bump = parse_bump(args.bump)
+    speeds = parse_list("--speed", args.speed)
+    _check("--speed", speeds, lambda a: a > 0, "> 0")
+    lo, hi = args.damping_min, args.damping_max
+    for opt, val in (("--damping-min", lo), ("--damping-max", hi)):
+        if not (np.isfinite(val) and val >= 0):
+            raise ParameterError(f"`{opt}`: must be >= 0 N s/m, got {val:g}")
+    if lo > hi:
+        raise ParameterError(f"`--damping-min`: {lo:g} is above --damping-max {hi:g} N s/m")
+    if args.gain is not None and args.law != "hybrid":
+        raise ParameterError(f"`--gain`: applies to --law hybrid, not {args.law}")
+    gain = 0.5 if args.gain is None else args.gain
+    if not 0.0 <= gain <= 1.0:
+        raise ParameterError(f"`--gain`: must be in [0, 1], got {gain:g}")
+    model = load_model(args.model).model
+    if not model.dampers:
+        raise ParameterError(f"`--model`: {args.model} ({model.name}) declares no damper for "
+                             "the law to control")
+    if args.law != "skyhook" and not model.tyres:
+        raise ParameterError(f"`--law`: {args.law} measures the wheel, and {args.model} "
+                             f"({model.name}) has none (not defined on the SDOF)")
+    law = OnOffLaw(args.law, lo, hi, gain)
+    dampers = {p.name: law for p in model.dampers}
+    speeds, res = control_peaks_sweep(model, dampers, bump, speeds, executor=executor)
+    cols = _with_status(res)
+    out: dict[str, Any] = {"speed": speeds}
+    for o in model.outputs:
+        out[f"peak_{o}"] = cols[f"peak_{o}"]
+        out[f"peak_time_{o}"] = cols[f"peak_time_{o}"]
+    out["law"] = args.law
+    ok = res.ok
+    for key in ("switches", "switches_on_bump"):
+        out[key] = np.array([int(k) if good else None for k, good in
+                             zip(cols.get(key, np.zeros(ok.size)), ok, strict=True)],
+                            dtype=object)
+    out["sliding"] = np.array([bool(k) if good else None for k, good in
+                               zip(cols.get("sliding", np.zeros(ok.size)), ok, strict=True)],
+                              dtype=object)
+    out["status"] = cols["status"]
+    if "message" in cols:
+        out["message"] = cols["message"]
+    return _status_rows(out, speeds.size)
+
+
 def _gravity(args: argparse.Namespace) -> float:
     """``--gravity`` [m/s^2] (only with ``--contact unilateral``), default 9.81."""
     if args.gravity is None:
@@ -978,10 +1061,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             text = _random_road_rows(args).format(args.format)
         elif args.command == "comfort":
             text = _comfort_rows(args).format(args.format)
-        elif args.command in ("spectrum", "peaks"):
+        elif args.command in ("spectrum", "peaks", "control"):
             with _executor(args) as executor:
                 if args.command == "spectrum":
                     rows = _spectrum_rows(args, executor)
+                elif args.command == "control":
+                    rows = _control_rows(args, executor)
                 else:
                     rows = _peaks_rows(args, executor)
             if isinstance(rows, Rows):
