@@ -328,7 +328,7 @@ def _figure_trade_off(rep: Report, tr: dict[str, Any], points: dict[float, Any])
     ax.set_xlabel("dynamic tyre load r.m.s. / static load [-] (road holding)")
     ax.set_ylabel("Wk-weighted body acceleration r.m.s. [m/s$^2$] (comfort)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     rep.figure(fig, "comfort_carpet",
                f"Carpet of the front quarter car on a class C road at {SPEED * 3.6:.0f} "
@@ -490,9 +490,9 @@ def section_comfort(rep: Report) -> None:
     held_names = [names[k] for k, ok in holds.items() if ok]
     missed = [names[k] for k, ok in holds.items() if not ok]
     text = ("The linear damper (alpha_p = 1), run the same way, checks the method: its "
-            f"intervals hold the exact Lyapunov values of the {', '.join(held_names)}")
+            f"intervals hold the exact Lyapunov values of the {' and '.join(held_names)}")
     if missed:
-        text += f" but not of the {', '.join(missed)}"
+        text += f", but not of the {' and '.join(missed)}"
     text += (f". Its tyre load estimate is {100 * short:.1f} % below the exact value: "
              f"the realisations hold no wavelength shorter than {2 * REAL_SPACING:g} m "
              f"or longer than {REAL_LENGTH:g} m, and on that band alone the exact r.m.s. "
