@@ -31,6 +31,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_scale.py
 	$(PY) benchmarks/bench_contact.py
 	$(PY) benchmarks/bench_random_road.py
+	$(PY) benchmarks/bench_control.py
 
 emit: $(STAMP)
 	$(PY) -m symbolic.emit
