@@ -268,3 +268,142 @@ def test_bad_laws_are_refused():
     car = SDOF.from_physical(300.0, 2.0e4, 1500.0)
     with pytest.raises(ParameterError, match="groundhook"):
         bump_response(car, groundhook(C_MIN, C_MAX), BUMP, 3.0)
+
+
+def quarter_car_filippov_reference(kind, speed, t_end, lo=C_MIN, hi=C_MAX):
+    """The quarter car under on-off skyhook or groundhook with Filippov sliding, written
+    out: between events as :func:`quarter_car_reference`; where neither side of the
+    gate's surface (xs' = 0 for skyhook, xu' = 0 for groundhook) carries the trajectory
+    away, the damper's force holds it there (skyhook ``f = -ks z``, the body's forces
+    balanced; groundhook ``f = -ks z - kt (y - xu)``, the wheel's), until ``f / z'``
+    reaches ``lo`` or ``hi``; then it leaves to the side whose coefficient that is.
+    Returns the times where c changes (entering and leaving a slide included), the
+    slides and the peak body acceleration."""
+    tp = BUMP.length / speed
+    gate = 1 if kind == "skyhook" else 3  # the gated velocity's index in (xs, vs, xu, vu)
+
+    def c_of(signs):
+        return coefficient(kind, *signs, lo, hi)
+
+    def force(t, x, c):
+        return KS * (x[0] - x[2]) + c * (x[1] - x[3])
+
+    def rhs(t, x, c):
+        xs, vs, xu, vu = x
+        y = road(t, speed)[0]
+        f = force(t, x, c)
+        return np.array([vs, -f / MS, vu, (f + KT * (y - xu)) / MU])
+
+    def held_force(t, x):
+        y = road(t, speed)[0]
+        z = x[0] - x[2]
+        return -KS * z if kind == "skyhook" else -KS * z - KT * (y - x[2])
+
+    def rhs_slide(t, x):
+        xs, vs, xu, vu = x
+        y = road(t, speed)[0]
+        f = held_force(t, x) + KS * (xs - xu)  # f = ks z + damper's force
+        return np.array([vs, -f / MS, vu, (f + KT * (y - xu)) / MU])
+
+    def body_acc(t, x, c=None):
+        if c is None:
+            return rhs_slide(t, x)[1]
+        return rhs(t, x, c)[1]
+
+    signs = [1.0, 1.0, -1.0]
+    t, x = 0.0, np.zeros(4)
+    changes, slides, pieces = [], [], []
+    sliding = False
+    while t < t_end - 1e-12:
+        stop = tp if t < tp else t_end
+        if not sliding:
+            c = c_of(signs)
+
+            def make(i, sign):
+                def ev(tt, xx, cc):
+                    return (xx[1], xx[3], xx[1] - xx[3])[i]
+                ev.terminal = True
+                ev.direction = -sign
+                return ev
+
+            events = [make(i, signs[i]) for i in range(3)]
+            sol = solve_ivp(rhs, (t, stop), x, method="DOP853", rtol=1e-12, atol=1e-15,
+                            args=(c,), events=events, dense_output=True)
+            pieces.append((sol, c))
+            t, x = sol.t[-1], sol.y[:, -1]
+            hit = [i for i, te in enumerate(sol.t_events) if te.size]
+            if sol.status != 1 or not hit:
+                continue
+            i = hit[0]
+            trial = list(signs)
+            trial[i] = -trial[i]
+            if i == (0 if kind == "skyhook" else 1):
+                # the gate: slide if neither side's acceleration of it leaves the surface
+                up, down = list(signs), list(signs)
+                up[i], down[i] = 1.0, -1.0
+                acc_up = rhs(t, x, c_of(up))[gate]
+                acc_down = rhs(t, x, c_of(down))[gate]
+                if acc_up <= 0 <= acc_down:
+                    sliding = True
+                    changes.append(t)
+                    slides.append([t, None])
+                    x = x.copy()
+                    x[gate] = 0.0
+                    continue
+            signs = trial
+            if c_of(signs) != c:
+                changes.append(t)
+        else:
+            k = 1.0 if x[1] - x[3] > 0 else -1.0  # z' keeps its sign while sliding
+            i = 0 if kind == "skyhook" else 1
+            up, down = list(signs), list(signs)
+            up[i], down[i] = 1.0, -1.0
+            up[2] = down[2] = k
+            c_up, c_down = c_of(up), c_of(down)
+            c_lo, c_hi = min(c_up, c_down), max(c_up, c_down)
+
+            def e_lo(tt, xx, c_lo=c_lo):
+                return held_force(tt, xx) - c_lo * (xx[1] - xx[3])
+
+            def e_hi(tt, xx, c_hi=c_hi):
+                return held_force(tt, xx) - c_hi * (xx[1] - xx[3])
+
+            e_lo.terminal = e_hi.terminal = True
+            sol = solve_ivp(rhs_slide, (t, stop), x, method="DOP853", rtol=1e-12,
+                            atol=1e-15, events=[e_lo, e_hi], dense_output=True)
+            pieces.append((sol, None))
+            t, x = sol.t[-1], sol.y[:, -1]
+            if sol.status == 1:
+                reached = c_lo if sol.t_events[0].size else c_hi
+                side = up if c_up == reached else down
+                signs = side
+                sliding = False
+                slides[-1][1] = t
+                changes.append(t)
+            elif t >= tp - 1e-15 and t < t_end and stop == tp:
+                continue  # the bump ends while it slides: go on after it
+    best = 0.0
+    for sol, c in pieces:
+        grid = np.linspace(sol.t[0], sol.t[-1], 400)
+        vals = [abs(body_acc(tt, sol.sol(tt), c)) for tt in grid]
+        j = int(np.argmax(vals))
+        a, b = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
+        fit = minimize_scalar(lambda tt, sol=sol, c=c: -abs(body_acc(tt, sol.sol(tt), c)),
+                              bounds=(a, b), method="bounded", options={"xatol": 1e-13})
+        best = max(best, vals[j], -fit.fun)
+    return np.array(changes), slides, best
+
+
+@pytest.mark.parametrize("kind, speed", [("groundhook", 5.0), ("skyhook", 5.0)])
+def test_quarter_car_sliding_against_a_written_out_filippov_solution(kind, speed):
+    car = QuarterCar(MS, MU, KS, CS, KT)
+    res = bump_response(car, OnOffLaw(kind, C_MIN, C_MAX), BUMP, speed)
+    assert res.sliding
+    end = res.segment_starts[-1] - 1e-6
+    want_t, slides, peak = quarter_car_filippov_reference(kind, speed, res.run_end)
+    assert slides
+    got_t = res.coefficient_switches()
+    got_t, want_t = got_t[got_t <= end], want_t[want_t <= end]
+    assert got_t.size == want_t.size
+    np.testing.assert_allclose(got_t, want_t, rtol=0, atol=1e-8)
+    assert res.peaks["body_acceleration"] == pytest.approx(peak, rel=1e-8)
