@@ -335,6 +335,13 @@ def _where(mask: np.ndarray) -> np.ndarray:
     return mask.ravel().nonzero()[0]
 
 
+def _leading_columns(x: np.ndarray, n: int) -> np.ndarray:
+    """A contiguous copy of ``x[..., :n]`` (``x`` C-contiguous, its last axis a multiple
+    of ``n`` long), copied as one block of ``n`` values per row."""
+    rows = x.reshape(-1, x.shape[-1]).view(np.dtype((np.void, n * x.itemsize)))
+    return np.ascontiguousarray(rows[:, 0]).view(x.dtype).reshape(*x.shape[:-1], n)
+
+
 def _nice(counts: np.ndarray) -> np.ndarray:
     """Round interval counts up to 8, 12, 16, 24, 32, ... (1.5 or 2 times a power of two,
     at least :data:`_MIN_INTERVALS`, so that grids come in few sizes)."""
@@ -369,28 +376,30 @@ class _Phase:
         self.lam = np.ascontiguousarray(lam)
         self.item_p = np.tile(np.arange(n_pts), n_out)
         self.amp_t = np.ascontiguousarray(amp.transpose(2, 1, 0).reshape(n_comp, -1))
-        self.lam_t = np.tile(self.lam.T, n_out)
-        mag = np.abs(amp)
-        speed = np.abs(self.lam)
+        lam_k = np.ascontiguousarray(self.lam.T)  # (K, P)
+        self.lam_t = np.tile(lam_k, n_out)
+        speed = np.abs(lam_k)  # (K, P)
 
-        def items_major(x: np.ndarray) -> np.ndarray:  # (P, J, K) -> (K, J P)
-            return np.ascontiguousarray(x.transpose(2, 1, 0).reshape(n_comp, -1))
+        def per_item(x: np.ndarray) -> np.ndarray:  # (K, P) -> (K, J P)
+            return np.tile(x, n_out)
 
-        self.mag_t = items_major(mag)
-        self.speed_t = np.tile(speed.T, n_out)
-        self.rate_t = np.tile(self.lam.real.T, n_out)
-        self.fastest = np.tile(_across(np.maximum, speed), n_out)
+        self.mag_t = np.abs(self.amp_t)
+        self.speed_t = per_item(speed)
+        self.rate_t = per_item(lam_k.real)
+        self.fastest = np.tile(_across(np.maximum, speed.T), n_out)
         self.const = np.ascontiguousarray(const.T).reshape(-1)
         self.margin = _MARGIN * (self.mag_t.sum(axis=0) + np.abs(self.const)) + 1e-300
         self.noise = _MARGIN * (self.mag_t * self.speed_t).sum(axis=0) + 1e-300
-        self.curvature = mag * (speed**2)[:, None, :]  # (P, J, K)
-        self.curv_t = items_major(self.curvature)
-        # and of q''' (relative allowance for the rounding of the bound), (K, J P)
-        self.jerk_t = items_major(mag * ((1.0 + _BOUND_ROUNDING) * speed**3)[:, None, :])
+        # bounds on each component's part of |q''| and (with a relative allowance for
+        # the rounding of the bound) of |q'''|, (K, J P)
+        self.curv_t = self.mag_t * per_item(speed**2)
+        self.jerk_t = self.mag_t * per_item((1.0 + _BOUND_ROUNDING) * (speed * speed * speed))
         self.const_p = np.ascontiguousarray(const)
-        self.at_zero = self.const_p + amp[:, :, 0].real  # q(0), (P, J)
+        at_zero = self.const + self.amp_t[0].real  # q(0)
         for k in range(1, n_comp):
-            self.at_zero += amp[:, :, k].real
+            at_zero += self.amp_t[k].real
+        self.at_zero_t = at_zero  # (J P)
+        self.at_zero = np.ascontiguousarray(at_zero.reshape(n_out, n_pts).T)  # (P, J)
         self.rate_p = np.ascontiguousarray(self.lam.real)
         self.grows = _across(np.logical_or, self.rate_p > 0)
         self.lam_conj = np.concatenate([np.conj(self.lam), np.zeros((n_pts, 1))], axis=1)
@@ -402,7 +411,10 @@ class _Phase:
         # exponent 0), to multiply the conjugate exponentials' (Re, Im) pairs; see grid
         x = np.empty((n_pts, 2 * n_out, n_comp + 1), complex)
         x[:, :n_out, :n_comp] = amp
-        np.multiply(amp, self.lam[:, None, :], out=x[:, n_out:, :n_comp])
+        # the slopes' amplitudes, computed along the points (long rows)
+        np.multiply(self.amp_t.reshape(n_comp, n_out, n_pts),
+                    self.lam_t.reshape(n_comp, n_out, n_pts),
+                    out=x[:, n_out:, :n_comp].transpose(2, 1, 0), order="C")
         x[:, :n_out, n_comp] = const
         x[:, n_out:, n_comp] = 0.0
         self.coef_t = x.view(float)  # (P, 2 J, 2 K + 2)
@@ -426,7 +438,7 @@ class _Phase:
             Shape ``(n, len(items))``, in the outputs' units per ``theta**k``.
         """
         lam = np.take(self.lam_t, items, axis=1)
-        w = np.take(self.amp_t, items, axis=1) * np.exp(lam * t.astype(complex))
+        w = np.take(self.amp_t, items, axis=1) * np.exp(lam * t)
         out = np.empty((n, items.size))
         for k in range(n):
             if k:
@@ -508,13 +520,26 @@ class _Phase:
 
     def exact_points(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Every output of points ``pts`` at times ``t`` (1-D), shape ``(len(pts), J)``."""
+        return self._exact_outputs(pts, t).T
+
+    def _exact_outputs(self, pts: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """:meth:`exact_points`, output-major: shape ``(J, len(pts))``."""
         # component-major (points along the rows), shapes (K, n) and (K, J, n)
         e = np.exp(np.take(self.lam.T, pts, axis=1) * t)
         amp = np.take(self.amp_t.reshape(-1, self.n_out, self.n_points), pts, axis=2)
         out = np.take(self.const.reshape(self.n_out, self.n_points), pts, axis=1)
         for k in range(e.shape[0]):
             out += amp[k].real * e[k].real - amp[k].imag * e[k].imag
-        return out.T
+        return out
+
+    def every_item(self, t: np.ndarray | None) -> tuple[None, np.ndarray, np.ndarray]:
+        """One candidate for every item, at its point's time ``t`` (shape ``(P,)``; ``None``
+        for ``t = 0``), as :func:`_best` takes them: ``(None, times, values)``, in item
+        order."""
+        if t is None:  # exp(lambda 0) = 1
+            return None, np.zeros(self.n_items), self.at_zero_t
+        pts = np.arange(self.n_points)
+        return None, np.tile(t, self.n_out), self._exact_outputs(pts, t).reshape(-1)
 
     def grid(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, size: int,
              shared: bool = False) -> np.ndarray:
@@ -547,7 +572,7 @@ class _Phase:
         :func:`_exp_runs`. With the coefficients' real and imaginary parts, ``Re(c
         exp(lambda t)) = Re c Re e + Im c Im conj(e)``."""
         n1 = size + 1
-        block = min(n1, 64)
+        block = min(n1, 65)
         h = (hi - lo) / size
         starts = lo + (block * h) * np.arange(-(-n1 // block))[:, None]
         e = _exp_runs(np.take(self.lam_conj, pts, axis=0), h, starts, block, n1)
@@ -561,23 +586,33 @@ def _exp_runs(rate: np.ndarray, h: np.ndarray, starts: np.ndarray, block: int,
 
     Sample ``k = B u + v`` (``v < B``) is ``exp(rate starts[u])``, computed directly,
     times ``exp(rate v h)``, a product of at most ``2 log2 B`` factors ``exp(rate h)``
-    raised to powers of two (``B`` is at most 64, so within about a hundred ulps): the
-    powers ``v < m`` times ``exp(rate m h)`` give ``m <= v < 2 m``. ``starts`` has
-    shape ``(U, g)``, ``starts[u] = lo + B u h``. A zero rate gives exactly 1.
+    raised to powers of two (``B`` is at most 65, so within about a hundred ulps): the
+    powers ``v < m`` times ``exp(rate m h)`` give ``m <= v < 2 m``. Where one run
+    covers the grid (``B = n1``), it starts from ``exp(rate lo)`` itself, so that each
+    sample is that times the powers. ``starts`` has shape ``(U, g)``, ``starts[u] = lo +
+    B u h``. A zero rate gives exactly 1.
     """
     g, n_comp = rate.shape
     zv = np.empty((block, g, n_comp), rate.dtype)
-    zv[0] = 1.0
+    # one run from lo != 0: its first sample is exp(rate lo); grids from 0 start at 1
+    lead = block == n1 and bool(starts.any())
+    if lead:
+        np.exp(starts[0][:, None] * rate, out=zv[0])
+    else:
+        zv[0] = 1.0
     if block > 1:
         zm = np.exp(rate * h[:, None])  # exp(rate m h), m = 1, 2, 4, ...
-        zv[1] = zm
+        if lead:
+            np.multiply(zv[0], zm, out=zv[1])
+        else:
+            zv[1] = zm
         m = 2
         while m < block:
             zm = zm * zm
             k = min(m, block - m)
             np.multiply(zv[:k], zm, out=zv[m:m + k])
             m *= 2
-    if block == n1 and not starts.any():  # grids from 0: exp(rate 0) = 1
+    if block == n1:
         return zv
     zu = np.exp(starts[:, :, None] * rate)  # (U, g, K)
     out = np.empty((n1, g, n_comp), rate.dtype)
@@ -600,7 +635,7 @@ def _taylor_max(qa: np.ndarray, da: np.ndarray, qb: np.ndarray, db: np.ndarray,
     d0 = qa - qb + db * h - 0.5 * m2 * h * h
     with np.errstate(divide="ignore", invalid="ignore"):
         s = np.where(d1 > 0, -d0 / d1, 0.0)
-    s = np.clip(np.nan_to_num(s), 0.0, h)
+    s = np.fmin(np.fmax(s, 0.0), h)  # nan to 0
     top = np.maximum(qa, qb)
     return np.minimum(np.maximum(top, qa + s * (da + 0.5 * m2 * s)), top + 0.125 * m2 * h * h)
 
@@ -716,13 +751,17 @@ def _refine(ph: _Phase, item: np.ndarray, lo: np.ndarray, hi: np.ndarray, glo: n
     for _ in range(_MAX_ITER):
         a = active
         ta = t[a]
-        d = ph.derivs(item[a], ta, _TAYLOR + 1) / fact[:, None]  # Taylor coefficients of q
+        d = ph.derivs(item[a], ta, _TAYLOR + 1)
+        d /= fact[:, None]  # Taylor coefficients of q
         if single is None:
             # q''(ta + s) - q''(ta) = sum_{k >= 3} k (k - 1) d_k s^(k-2) + remainder
             w = np.maximum(ta - lo, hi - ta)
             fast = ph.fastest[item]
-            change = (m2 * (fast * w) ** (_TAYLOR - 1) / fact[_TAYLOR - 1]
-                      + 2.0 * ph.noise[item] * fast)
+            fw = fast * w
+            fw_n = fw * fw  # (fast w)^(_TAYLOR - 1), by products
+            for _ in range(_TAYLOR - 3):
+                fw_n *= fw
+            change = m2 * fw_n / fact[_TAYLOR - 1] + 2.0 * ph.noise[item] * fast
             wk = np.ones_like(w)
             for k in range(3, _TAYLOR + 1):
                 wk = wk * w
@@ -893,7 +932,7 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
             for k0 in range(0, sel_all.size, step):
                 sel = sel_all[k0:k0 + step]
                 vs = ph.grid(pts[sel], lo[sel], hi[sel], size, shared)
-                val = np.ascontiguousarray(vs[:, :, :nj])
+                val = _leading_columns(vs, nj)
                 it = it_all[sel]
                 vmax, vmin = val.max(axis=0), val.min(axis=0)
                 best_hi[it] = np.maximum(best_hi[it], vmax)
@@ -952,7 +991,7 @@ def _search(ph: _Phase, segments: list[tuple[np.ndarray, ...]], magnitude: np.nd
     cand_t = [a[zero_a], b[zero_b]]
     sc = (da * db < 0) & ~zero_a & ~zero_b
     with np.errstate(divide="ignore", invalid="ignore"):
-        m2 = np.nan_to_num(s2 * 8.0 / (h * h))
+        m2 = np.nan_to_num(s2 * 8.0 / (h * h), copy=False)
     marg = ph.margin[item]
     best_hi, best_lo = _targets(magnitude, floor, best_hi, best_lo)
     can_max = _taylor_max(qa, da, qb, db, m2, h) >= best_hi[item] - marg
@@ -1043,34 +1082,52 @@ def _row_ids(x: np.ndarray) -> np.ndarray:
     return ids
 
 
-def _best(n_items: int, ci: np.ndarray, ct: np.ndarray,
-          cv: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Largest and smallest candidate of every item, with its time."""
+def _best(n_items: int, groups: list[tuple]) -> tuple[np.ndarray, ...]:
+    """Largest and smallest candidate of every item, with its time (of candidates of
+    equal value, the last in order).
+
+    ``groups`` are, in order, ``(items, times, values)`` of some candidates, or ``(None,
+    times, values)`` of one candidate for every item (arrays of shape ``(n_items,)``,
+    see :meth:`_Phase.every_item`).
+    """
     vmax = np.full(n_items, -np.inf)
     vmin = np.full(n_items, np.inf)
-    np.maximum.at(vmax, ci, cv)
-    np.minimum.at(vmin, ci, cv)
     tmax = np.zeros(n_items)
     tmin = np.zeros(n_items)
-    hit = cv == vmax[ci]
-    tmax[ci[hit]] = ct[hit]
-    hit = cv == vmin[ci]
-    tmin[ci[hit]] = ct[hit]
+    k = 0
+    while k < len(groups):
+        if groups[k][0] is None:
+            _, t, v = groups[k]
+            np.maximum(vmax, v, out=vmax)
+            np.copyto(tmax, t, where=v == vmax)
+            np.minimum(vmin, v, out=vmin)
+            np.copyto(tmin, t, where=v == vmin)
+            k += 1
+            continue
+        j = k + 1
+        while j < len(groups) and groups[j][0] is not None:
+            j += 1
+        ci, ct, cv = (np.concatenate(x) for x in zip(*groups[k:j], strict=True))
+        np.maximum.at(vmax, ci, cv)
+        np.minimum.at(vmin, ci, cv)
+        hit = cv == vmax[ci]
+        tmax[ci[hit]] = ct[hit]
+        hit = cv == vmin[ci]
+        tmin[ci[hit]] = ct[hit]
+        k = j
+    # a nan candidate makes the extreme nan, matched by no candidate
+    tmax[np.isnan(vmax)] = 0.0
+    tmin[np.isnan(vmin)] = 0.0
     return vmax, tmax, vmin, tmin
 
 
-def _point_candidates(ph: _Phase, pts: np.ndarray, times: list[np.ndarray],
-                      start: bool = False) -> tuple[np.ndarray, ...]:
-    """Every output of points ``pts`` at each of ``times`` (per point) as candidates, and
-    with ``start`` at ``t = 0`` too."""
+def _point_candidates(ph: _Phase, pts: np.ndarray,
+                      times: list[np.ndarray]) -> tuple[np.ndarray, ...]:
+    """Every output of points ``pts`` at each of ``times`` (per point) as candidates."""
     t = np.concatenate(times) if times else np.zeros(0)
     p = np.tile(pts, len(times))
     v = ph.exact_points(p, t)  # (n, J)
     it = ph.items_of(p)
-    if start:  # exp(lambda 0) = 1
-        v = np.concatenate([ph.at_zero[pts], v])
-        it = np.concatenate([ph.items_of(pts), it])
-        t = np.concatenate([np.zeros(pts.size), t])
     return it.ravel(), np.repeat(t, ph.n_out), v.ravel()
 
 
@@ -1193,7 +1250,7 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
     settle = _across(np.maximum, t_k)
     # a mode needs dense samples while its q'' amplitude is at least a tenth of a
     # slower component's (the input's sinusoid or a slower, less damped mode)
-    curv = [ph.curvature[:, :, k] for k in range(n_modes + 1)]  # the input's last
+    curv = [ph.curv_t[k].reshape(nj, n).T for k in range(n_modes + 1)]  # the input's last
     ref_speed = np.concatenate([speed, r[:, None]], axis=1)
     ref_sigma = np.concatenate([sigma, np.zeros((n, 1))], axis=1)
     dense = np.empty((n, n_modes))
@@ -1228,7 +1285,7 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
         segments.append((sel, lo[sel], hi[sel], sizes[sel], None))
         lo = hi
     early = settle < end
-    cands = [_point_candidates(ph, pts, [end], start=True),
+    cands = [ph.every_item(None), ph.every_item(end),
              _point_candidates(ph, pts[early], [settle[early]]),
              _search(ph, segments, mag_items, no_floor)]
     split = items[(settle < end)[item_p]]
@@ -1242,8 +1299,7 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
         et = np.concatenate([np.where(x <= end[p], x, end[p]) for x in th])
         ei = np.tile(split, 2)
         cands.append((ei, et, ph.value(ei, et)))
-    pmax, tpmax, pmin, tpmin = _best(n * nj, *(np.concatenate(x)
-                                               for x in zip(*cands, strict=True)))
+    pmax, tpmax, pmin, tpmin = _best(n * nj, cands)
     # after the bump, outputs whose least value is wanted need it only below the least
     # value during the bump (and otherwise their largest magnitude)
     least_items = np.repeat(np.asarray(least, bool), n)
@@ -1292,11 +1348,11 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
     # early bounds on the extremes, from coarse grids over the first period of the
     # slowest and of the fastest mode; then the envelope's cut
     model = _row_ids(lam)
-    top, bottom = _coarse_extremes(ph, (slowest, _arg_across(speed, largest=True)), 12,
+    top, bottom = _coarse_extremes(ph, (slowest, _arg_across(speed, largest=True)), 6,
                                    model)
     cut = _envelope_cut(amp, sigma, top, bottom, tail, mag_items.reshape(nj, n).T,
                         bar.reshape(nj, n).T)
-    known = [_point_candidates(ph, pts, [], start=True)]
+    known = [ph.every_item(None)]
     # the tail, where the window reaches it: one damped mode, Re(N exp(lambda t)); its
     # stationary points are where omega t + arg(N lambda) = pi/2 + k pi, and the first
     # two after `tail` cover its max and min
@@ -1328,10 +1384,9 @@ def _outputs_extremes(m: ModalBumpResponse, js: list[int], magnitude: np.ndarray
     samples = _SAMPLES_PER_PERIOD * (t_end - t_dense) * speed[pts, slowest] / TWO_PI + 1
     sel = _where((tail > 0) & (t_end > t_dense))
     segments.append((sel, t_dense[sel], t_end[sel], _nice(samples[sel]), None))
-    known.append(_point_candidates(ph, pts, [t_end]))
+    known.append(ph.every_item(t_end))
     known.append(_search(ph, segments, mag_items, bar))
-    rmax, trmax, rmin, trmin = _best(n * nj, *(np.concatenate(x)
-                                               for x in zip(*known, strict=True)))
+    rmax, trmax, rmin, trmin = _best(n * nj, known)
     und = any_undamped.T.ravel()  # item order: output-major
     if und.any():
         sup = total.T.ravel()
