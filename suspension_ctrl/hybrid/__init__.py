@@ -28,10 +28,12 @@ slot; any contract as a normalised plant with a slot per damper port),
 :mod:`~suspension_ctrl.hybrid.segments` (the road's phases, exact solution of one
 linear mode from any state), :mod:`~suspension_ctrl.hybrid.integrate` (the event-driven loop),
 :mod:`~suspension_ctrl.hybrid.study` (physical units, spectra),
+:mod:`~suspension_ctrl.hybrid.control` (semi-active on-off laws, Filippov sliding),
 :mod:`~suspension_ctrl.hybrid.numerical` (``solve_ivp`` fallback and the reference
 study's RK4).
 """
 
+from suspension_ctrl.hybrid.control import OnOffLaw, groundhook, hybrid_hook, skyhook
 from suspension_ctrl.hybrid.dampers import (
     ForceLaw,
     JounceRebound,
@@ -73,6 +75,7 @@ __all__ = [
     "HybridResponse",
     "JounceRebound",
     "LinearDamper",
+    "OnOffLaw",
     "PiecewiseAffine",
     "PiecewiseLinearDamper",
     "Plant",
@@ -82,10 +85,13 @@ __all__ = [
     "bistate_spectrum",
     "bump_response",
     "contract_plant",
+    "groundhook",
+    "hybrid_hook",
     "make_damper",
     "quarter_car_plant",
     "rk4_thesis",
     "sdof_plant",
     "simulate",
     "simulate_force_law",
+    "skyhook",
 ]
