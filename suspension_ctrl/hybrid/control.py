@@ -129,17 +129,40 @@ def gate_law(signal: str) -> dict[str, PiecewiseAffine]:
 
 
 def skyhook(c_min: float, c_max: float) -> OnOffLaw:
-    """The on-off skyhook law (``c_max`` when ``x' z' > 0``)."""
+    """The on-off skyhook law: ``c_max`` when ``x' z' > 0``, else ``c_min``.
+
+    Parameters
+    ----------
+    c_min, c_max : float
+        The least and largest coefficient [N s/m, or damping ratios with a normalised
+        plant], ``0 <= c_min <= c_max``.
+    """
     return OnOffLaw("skyhook", c_min, c_max)
 
 
 def groundhook(c_min: float, c_max: float) -> OnOffLaw:
-    """The on-off groundhook law (``c_max`` when ``-xu' z' > 0``)."""
+    """The on-off groundhook law: ``c_max`` when ``-xu' z' > 0``, else ``c_min``.
+
+    Parameters
+    ----------
+    c_min, c_max : float
+        The least and largest coefficient [N s/m, or damping ratios with a normalised
+        plant], ``0 <= c_min <= c_max``.
+    """
     return OnOffLaw("groundhook", c_min, c_max)
 
 
 def hybrid_hook(c_min: float, c_max: float, alpha: float = 0.5) -> OnOffLaw:
-    """The hybrid on-off law ``alpha c_sky + (1 - alpha) c_ground``."""
+    """The hybrid on-off law ``alpha c_sky + (1 - alpha) c_ground``.
+
+    Parameters
+    ----------
+    c_min, c_max : float
+        The least and largest coefficient [N s/m, or damping ratios with a normalised
+        plant], ``0 <= c_min <= c_max``.
+    alpha : float
+        The weight of skyhook, in ``[0, 1]``.
+    """
     return OnOffLaw("hybrid", c_min, c_max, alpha)
 
 
