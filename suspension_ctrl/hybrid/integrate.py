@@ -168,6 +168,8 @@ class HybridResponse:
     slots : tuple of str
         The plant's slots: its dampers, then any control law's gates
         (``<port>_body_gate``, ``<port>_wheel_gate``) and tyres.
+    damper_slots : tuple of str
+        The slots that are dampers (they exert a force and are not a tyre's).
     """
 
     plant: str
@@ -190,6 +192,7 @@ class HybridResponse:
     phase_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     flights: dict[str, TyreFlights] = field(default_factory=dict)
     slots: tuple[str, ...] = ()
+    damper_slots: tuple[str, ...] = ()
     _time_scale: float = 1.0
     _modes: dict = field(default_factory=dict, repr=False)
     _end_theta: float = 0.0
@@ -225,12 +228,10 @@ class HybridResponse:
         Parameters
         ----------
         ports : sequence of str, optional
-            The damper slots to watch (default: every slot that is not a gate or a tyre).
+            The slots to watch (default :attr:`damper_slots`).
         """
         names = list(self.slots)
-        gates = {p for p in names if p.endswith("_gate")}
-        watch = [names.index(p) for p in (ports if ports is not None else [
-            p for p in names if p not in gates and p not in self.flights])]
+        watch = [names.index(p) for p in (self.damper_slots if ports is None else ports)]
         times = []
         prev = None
         for rec in self.segments:
@@ -1268,5 +1269,7 @@ def build_response(plant: HybridPlant, run: _Run, segs, switches, phases, r, tim
         maxima=d(hi), minima=d(lo), max_times=d(tmax, False), min_times=d(tmin, False),
         primary=d(prim), residual=d(resid), settle_bound=d(run.settle_bound),
         time_unit=time_unit, scales=dict(scales), flights=flights, slots=plant.ports,
+        damper_slots=tuple(name for j, name in enumerate(plant.ports)
+                           if j not in tyre_slots and np.any(plant.bf[:, j])),
         _time_scale=time_scale, _modes=dict(run.modes), _end_theta=run.end,
     )

@@ -458,72 +458,65 @@ def contact_summary(res: HybridResponse) -> dict[str, float]:
             "min_contact_force": float(low)}
 
 
+#: Columns a control-law sweep adds to the peaks (see :func:`control_summary`).
+CONTROL_COLUMNS = ("switches", "switches_on_bump", "sliding")
+
+
+def control_summary(res: HybridResponse) -> dict[str, object]:
+    """``switches`` (changes of any damper's coefficient over ``t > 0``),
+    ``switches_on_bump`` (those while a wheel is on the bump) and ``sliding`` (whether
+    the run slid on a control law's switching surface)."""
+    times = res.coefficient_switches()
+    times = times[times > 0]
+    return {"switches": times.size, "switches_on_bump": int(np.sum(times <= res.bump_end)),
+            "sliding": res.sliding}
+
+
 def bump_peaks_kernel(speed: np.ndarray, model: object, dampers: object, bump: object,
                       outputs: Sequence[str], contact: str = "bilateral",
-                      gravity: float = 9.81) -> dict[str, np.ndarray]:
+                      gravity: float = 9.81, control: bool = False) -> dict[str, np.ndarray]:
     """Sweep kernel: ``peak_<o>`` and ``peak_time_<o>`` of :func:`bump_response` per
-    speed, and with unilateral contact the :data:`CONTACT_COLUMNS`."""
+    speed, with unilateral contact the :data:`CONTACT_COLUMNS` and with ``control`` the
+    :data:`CONTROL_COLUMNS`."""
     speed = np.atleast_1d(speed)
     out = {f"{p}_{o}": np.empty(speed.size) for o in outputs for p in ("peak", "peak_time")}
+    summaries = []
     if contact == "unilateral":
         out["lift_offs"] = np.empty(speed.size, int)
         out["airborne_time"] = np.empty(speed.size)
         out["min_contact_force"] = np.empty(speed.size)
+        summaries.append(contact_summary)
+    if control:
+        out["switches"] = np.empty(speed.size, int)
+        out["switches_on_bump"] = np.empty(speed.size, int)
+        out["sliding"] = np.empty(speed.size, bool)
+        summaries.append(control_summary)
     prepared = _Prepared(model, dampers, bump, contact, gravity, outputs)
     for i, s in enumerate(speed.tolist()):
         res = prepared.response(v.positive_scalar("speed", s))
         for o in outputs:
             out[f"peak_{o}"][i] = res.peaks[o]
             out[f"peak_time_{o}"][i] = res.peak_times[o]
-        if contact == "unilateral":
-            for key, val in contact_summary(res).items():
+        for summary in summaries:
+            for key, val in summary(res).items():
                 out[key][i] = val
-    return out
-
-
-#: Columns a control-law sweep adds to the peaks (see :func:`control_peaks_kernel`).
-CONTROL_COLUMNS = ("switches", "switches_on_bump", "sliding")
-
-
-def control_peaks_kernel(speed: np.ndarray, model: object, dampers: object, bump: object,
-                         outputs: Sequence[str]) -> dict[str, np.ndarray]:
-    """Sweep kernel: the peaks of :func:`bump_response` per speed, with the number of
-    changes of any damper's coefficient over ``t > 0`` (``switches``), of those while a
-    wheel is on the bump (``switches_on_bump``) and whether the run slid on a control
-    law's switching surface (``sliding``)."""
-    speed = np.atleast_1d(speed)
-    out = {f"{p}_{o}": np.empty(speed.size) for o in outputs for p in ("peak", "peak_time")}
-    out["switches"] = np.empty(speed.size, int)
-    out["switches_on_bump"] = np.empty(speed.size, int)
-    out["sliding"] = np.empty(speed.size, bool)
-    prepared = _Prepared(model, dampers, bump, "bilateral", 9.81, outputs)
-    for i, s in enumerate(speed.tolist()):
-        res = prepared.response(v.positive_scalar("speed", s))
-        for o in outputs:
-            out[f"peak_{o}"][i] = res.peaks[o]
-            out[f"peak_time_{o}"][i] = res.peak_times[o]
-        times = res.coefficient_switches()
-        times = times[times > 0]
-        out["switches"][i] = times.size
-        out["switches_on_bump"][i] = int(np.sum(times <= res.bump_end))
-        out["sliding"][i] = res.sliding
     return out
 
 
 def control_peaks_sweep(model: object, dampers: object, bump: object,
                         speed: Sequence[float] | np.ndarray, *, executor: object = None,
                         progress: bool | None = None) -> tuple[np.ndarray, sweep.SweepResult]:
-    """:func:`control_peaks_kernel` over many speeds [m/s], every output of the model, in
-    tasks for any executor (see :func:`bump_peaks_sweep`)."""
+    """Peaks and :func:`control_summary` over many speeds [m/s], every output of the
+    model, in tasks for any executor (see :func:`bump_peaks_sweep`)."""
     from suspension_ctrl.models.contract import as_model
 
     m = as_model(model)
     speeds = v.grid("speed", speed, v.positive)
     cols = [f"{p}_{o}" for o in m.outputs for p in ("peak", "peak_time")]
-    res = sweep.run(control_peaks_kernel, {"speed": speeds},
+    res = sweep.run(bump_peaks_kernel, {"speed": speeds},
                     seconds_per_point=BUMP_SECONDS_PER_POINT, executor=executor,
                     progress=progress, desc="control over speed", names=cols, model=m,
-                    dampers=dampers, bump=bump, outputs=m.outputs)
+                    dampers=dampers, bump=bump, outputs=m.outputs, control=True)
     return speeds, res
 
 

@@ -97,16 +97,16 @@ def road_measures(car: QuarterCar | HalfCar, roughness: float, speed: float = SP
     [m/s^2]; the half car's front body point), ``body`` (unweighted), ``travel`` [m] and
     ``tyre_load`` (dynamic tyre force over the static load [-]; the front axle)."""
     from suspension_ctrl.analysis.random_response import white_road_rms
-    from suspension_ctrl.comfort.random_road import weighted_road_rms
+    from suspension_ctrl.comfort.bump import weighted_model
 
-    res = white_road_rms(car, speed, roughness).rms
     if isinstance(car, QuarterCar):
         body, travel, tyre = "body_acceleration", "suspension_travel", "tyre_force"
     else:
         body, travel, tyre = ("front_body_acceleration", "front_travel",
                               "front_tyre_force")
-    return {"comfort": weighted_road_rms(car, speed, roughness, output=body),
-            "body": res[body], "travel": res[travel],
+    # the weighted model keeps the car's outputs: one covariance gives every measure
+    res = white_road_rms(weighted_model(car, body, "Wk"), speed, roughness).rms
+    return {"comfort": res[f"weighted_{body}"], "body": res[body], "travel": res[travel],
             "tyre_load": res[tyre] / static_load(car)}
 
 
