@@ -242,6 +242,27 @@ def _acceleration_unit(name: str, unit: object) -> float:
     return ACCELERATION_UNITS[str(unit)]
 
 
+def _rename(names: dict[str, str], columns: Mapping[str, str] | None) -> set[str]:
+    """Apply ``columns`` (``{name: column in the file}``) to ``names`` in place; returns
+    the names renamed.
+
+    Raises
+    ------
+    ParameterError
+        For a name not in ``names`` or a column that is not a non-empty string.
+    """
+    renamed: set[str] = set()
+    for key, col in (columns or {}).items():
+        if key not in names:
+            raise ParameterError(f"`columns`: unknown name {key!r}; use {', '.join(names)}")
+        if not isinstance(col, str) or not col.strip():
+            raise ParameterError(f"`columns`: the column for {key!r} must be a non-empty "
+                                 f"name, got {col!r}")
+        names[key] = col.strip()
+        renamed.add(key)
+    return renamed
+
+
 def parse_columns(text: str) -> dict[str, str]:
     """Parse ``text`` such as ``time=t,front_body=fb,pulses=p`` into ``{"time": "t", ...}``.
 
@@ -297,16 +318,7 @@ def read_ride_csv(
     if unit is not None:
         _acceleration_unit("unit", unit)
     names = {k: k for k in _NAMES}
-    renamed: set[str] = set()
-    if columns:
-        for key, col in columns.items():
-            if key not in _NAMES:
-                raise ParameterError(f"`columns`: unknown name {key!r}; use {', '.join(_NAMES)}")
-            if not isinstance(col, str) or not col.strip():
-                raise ParameterError(f"`columns`: the column for {key!r} must be a non-empty "
-                                     f"name, got {col!r}")
-            names[key] = col.strip()
-            renamed.add(key)
+    renamed = _rename(names, columns)
     table = read_table(path)
     found: dict[str, int] = {}
     for key, col in names.items():
@@ -413,13 +425,7 @@ def read_channel_csv(
                              f"{channel!r}")
     channel = channel.strip()
     names = {"time": "time", channel: channel}
-    for key, col in (columns or {}).items():
-        if key not in names:
-            raise ParameterError(f"`columns`: unknown name {key!r}; use time, {channel}")
-        if not isinstance(col, str) or not col.strip():
-            raise ParameterError(f"`columns`: the column for {key!r} must be a non-empty "
-                                 f"name, got {col!r}")
-        names[key] = col.strip()
+    _rename(names, columns)
     table = read_table(path)
     found = {}
     for key, col in names.items():
