@@ -317,6 +317,9 @@ class ContractPlant:
         Distance of each wheel behind the first [m].
     balance : ndarray
         The diagonal ``T`` of the balanced states, ``x / hb = T x~``.
+    input_scale : ndarray
+        Each road input's unit over ``hb``: 1 for a displacement, ``frequency`` for a
+        velocity (``u / hb = input_scale u~``).
     """
 
     plant: HybridPlant
@@ -325,6 +328,7 @@ class ContractPlant:
     force_outputs: tuple[str, ...]
     wheel_positions: tuple[float, ...]
     balance: np.ndarray
+    input_scale: np.ndarray
 
     def at_speed(self, speed: float) -> HybridPlant:
         """The plant with each wheel's delay ``frequency * position / speed``."""
@@ -421,7 +425,7 @@ def contract_plant(model, energy: np.ndarray | None = None,
         (0.0,) * model.n_wheels, tuple(p.name for p in ports),
         tuple(p.wheel for p in ports), p_energy)
     return ContractPlant(plant, float(wref), float(c0), tuple(forces),
-                         tuple(model.wheel_positions), t)
+                         tuple(model.wheel_positions), t, su)
 
 
 def check_energy(plant: HybridPlant, tol: float = 1e-8) -> None:
@@ -657,7 +661,7 @@ def unilateral_plant(cp: ContractPlant, plant: HybridPlant, model, gravity: floa
     fscale = c0 * wref * height
     n_model = len(model.outputs)
     signals = list(plant.signals)
-    su = np.array([wref if r.signal == "velocity" else 1.0 for r in model.inputs])
+    su = cp.input_scale
     a_bare, b_all = model.without_dampers()[:2]
     bf_cols, g_rows, h_rows, cf_cols = [], [], [], []
     out_c, out_d, out_cf, offsets, names = [], [], [], [], []

@@ -124,7 +124,7 @@ def _with_gates(cp, plant, model: Model, chosen: list) -> tuple[object, dict]:
     wref = cp.frequency
     t = np.asarray(cp.balance, float)
     k = model.n_road_inputs
-    su = np.array([wref if r.signal == "velocity" else 1.0 for r in model.inputs])
+    su = cp.input_scale
     rows, hrows, names, wheels, gates = [], [], [], [], {}
     for i, law in wanted:
         port = model.dampers[i]
